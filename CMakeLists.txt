@@ -1,0 +1,53 @@
+# fieldtrack: camera-frame target poses to runway field frame, for vehicle-mounted tracking turntables.
+cmake_minimum_required(VERSION 3.25)
+project(fieldtrack VERSION 0.1.0 DESCRIPTION "Field-frame tracking daemon for turntable-mounted cameras"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(FIELDTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FIELDTRACK_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(FIELDTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+if(FIELDTRACK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Every dependency comes from a Debian package (tools/setup.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)            # Asio and CRC are header-only
+find_package(Threads REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+
+# Warnings are errors in project code; dependencies are included as SYSTEM by their imported targets.
+function(fieldtrack_target_defaults target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                           -Wno-sign-conversion -Werror)
+endfunction()
+
+add_subdirectory(transforms)
+add_subdirectory(calib)
+add_subdirectory(drivers)
+add_subdirectory(daemon)
+add_subdirectory(tools)
+
+if(FIELDTRACK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FIELDTRACK_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,71 @@
+// The calibration problem and its answer, as plain data: control points with known field
+// coordinates, encoder sightings of them, and the solved station with uncertainties and residuals.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "fieldtrack/transforms/station.hpp"
+
+namespace fieldtrack::calib {
+
+/// \brief A mark of known field coordinates (G, metres).
+struct ControlPoint {
+  std::string id;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+};
+
+/// \brief One stationary encoder reading with the line of sight on a control point.
+struct Sighting {
+  std::string point_id;
+  transforms::AzEl encoder;  // radians, geometry.md signs
+};
+
+enum class Model {
+  level,  ///< X, Y, Z, heading
+  tilt,   ///< level plus tilt_x, tilt_y, elevation index; needs >= 4 distinct sighted points
+};
+
+struct Problem {
+  std::vector<ControlPoint> control_points;
+  std::vector<Sighting> sightings;
+  double sigma_rad = 20.0 * transforms::kRadPerArcsec;  // 1 sigma of one encoder reading, both axes
+  Model model = Model::level;
+};
+
+enum class Method { closed_form, least_squares };
+
+/// \brief Index of each solved parameter in the state vector and the covariance.
+enum Param : int { kX = 0, kY, kZ, kHeading, kTiltX, kTiltY, kElevationIndex };
+inline constexpr int kLevelParams = 4;
+inline constexpr int kTiltParams = 7;
+
+/// \brief 1 sigma of each parameter (metres, radians); tilt entries are zero for Model::level.
+struct StationSigma {
+  double x_m = 0.0, y_m = 0.0, z_m = 0.0, heading_rad = 0.0;
+  double tilt_x_rad = 0.0, tilt_y_rad = 0.0, elevation_index_rad = 0.0;
+};
+
+/// \brief Residual of one sighting at the reported solution: observed minus predicted.
+struct Residual {
+  std::string point_id;
+  double azimuth_rad = 0.0;  // wrapped into (-pi, pi]
+  double elevation_rad = 0.0;
+  double normalized = 0.0;  // max(|azimuth|, |elevation|) / sigma
+  bool outlier = false;     // flagged by data snooping and left out of the reported fit
+};
+
+struct Solution {
+  Model model = Model::level;
+  transforms::StationPose station;
+  Eigen::MatrixXd covariance;  // kLevelParams or kTiltParams square, order of Param
+  StationSigma sigma;
+  Method method = Method::least_squares;
+  double rms_rad = 0.0;             // RMS of the residual components of the sightings kept in the fit
+  std::vector<Residual> residuals;  // one per sighting, input order
+  std::vector<std::string> warnings;
+  int iterations = 0;
+};
+
+}  // namespace fieldtrack::calib

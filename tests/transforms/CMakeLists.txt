@@ -1,0 +1,3 @@
+fieldtrack_add_test_suite(test_transforms
+  SOURCES test_angles.cpp test_turntable.cpp test_station.cpp test_chain.cpp
+  LIBS fieldtrack::transforms)
