@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Builds fieldtrack and runs every test. With --sanitize: the same tests built with AddressSanitizer
+# and UndefinedBehaviorSanitizer, in their own build folder, any finding fatal.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+
+if [ "${1:-}" = "--sanitize" ]; then
+  build="$root/build-asan"
+  bash "$root/tools/setup.sh" "$build" -DFIELDTRACK_SANITIZE=ON -DFIELDTRACK_BUILD_BENCH=OFF
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+else
+  build="$root/build"
+  bash "$root/tools/setup.sh" "$build"
+  bash "$root/tools/lint.sh" "$build"
+fi
+ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
