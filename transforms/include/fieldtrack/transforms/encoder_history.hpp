@@ -1,0 +1,76 @@
+// A time-stamped history of encoder samples, and the angles at any instant inside it
+// (geometry.md, "The live chain": angles are interpolated at each frame's exposure time, never
+// taken as the latest sample). A fixed-capacity ring: no allocation after construction, so it can
+// sit on the real-time path.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <vector>
+
+#include "fieldtrack/transforms/turntable.hpp"
+
+namespace fieldtrack::transforms {
+
+/// UNIX time (the POSE datagrams' t_ns time base) with nanosecond resolution.
+using UnixTime = std::chrono::time_point<std::chrono::system_clock, std::chrono::nanoseconds>;
+
+struct TimedAngles {
+  UnixTime time;
+  AzEl angles;
+};
+
+/// How an interpolated answer came about; anything but `interpolated` deserves a flag downstream.
+enum class HistoryStatus {
+  interpolated,  ///< between two samples no further apart than max_gap
+  extrapolated,  ///< past the newest sample by at most max_extrapolation
+  stale,         ///< past the newest sample by more than max_extrapolation: angles are the newest sample's
+  gap,           ///< between two samples further apart than max_gap (the device was away)
+  too_old,       ///< before the oldest sample kept: angles are the oldest sample's
+  empty,         ///< no sample yet
+};
+
+struct HistoryLookup {
+  AzEl angles;
+  HistoryStatus status = HistoryStatus::empty;
+  /// Time from the newest sample at or before the instant to the instant (>= 0; zero when empty
+  /// or too old).
+  std::chrono::nanoseconds age{0};
+};
+
+struct HistoryLimits {
+  std::chrono::nanoseconds max_extrapolation{std::chrono::milliseconds(20)};
+  std::chrono::nanoseconds max_gap{std::chrono::milliseconds(250)};
+};
+
+class EncoderHistory {
+ public:
+  /// \param capacity samples kept (the oldest are overwritten); at least 2.
+  explicit EncoderHistory(std::size_t capacity = 4096);
+
+  /// \brief Appends a sample. Samples must come in increasing time order: one not newer than the
+  /// newest is refused (returns false) and leaves the history as it was.
+  bool push(const TimedAngles& sample);
+
+  /// \brief The angles at \p t: linear between the bracketing samples (azimuth along the shorter
+  /// way round, result wrapped into (-pi, pi]), linear extrapolation from the last two samples up
+  /// to limits.max_extrapolation past the newest.
+  HistoryLookup at(UnixTime t, const HistoryLimits& limits) const;
+
+  std::size_t size() const { return size_; }
+  std::size_t capacity() const { return ring_.size(); }
+  bool empty() const { return size_ == 0; }
+  const TimedAngles& newest() const { return sample(size_ - 1); }
+  const TimedAngles& oldest() const { return sample(0); }
+  void clear() { size_ = 0; }
+
+ private:
+  /// i-th sample in time order, 0 = oldest.
+  const TimedAngles& sample(std::size_t i) const { return ring_[(head_ + i) % ring_.size()]; }
+
+  std::vector<TimedAngles> ring_;
+  std::size_t head_ = 0;  // index of the oldest sample
+  std::size_t size_ = 0;
+};
+
+}  // namespace fieldtrack::transforms
