@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "fieldtrack/transforms/angles.hpp"
 #include "fieldtrack/transforms/station.hpp"
 
 namespace fieldtrack::calib {

@@ -1,0 +1,24 @@
+// The calibration entry point: the station (position, heading, and for the tilt model the leveling
+// residuals) from sightings of known control points, with its uncertainty, per-sighting residuals,
+// blunders found by data snooping, and warnings about weak geometry.
+#pragma once
+
+#include "fieldtrack/calib/problem.hpp"
+#include "fieldtrack/calib/result.hpp"
+
+namespace fieldtrack::calib {
+
+/// \brief Solves a calibration problem (geometry.md, "Calibration: what is measured and solved").
+///
+/// Exactly two sightings with Model::level: the closed form (Method::closed_form); otherwise least
+/// squares seeded by the closed form of the best-conditioned pair, with Baarda data snooping
+/// (|w| > 3 flags the worst sighting, which is left out and the fit repeated while redundancy remains
+/// and at least 2 (tilt: 4) distinct points stay). Covariance is sigma_rad²·(JᵀJ)⁻¹ at the reported
+/// solution; Residual::normalized is max(|azimuth|, |elevation|)/sigma_rad (plain, not standardised).
+///
+/// \return ErrorCode::bad_input for malformed input (the reason starts with the field, e.g.
+///         `sightings[3]: unknown point "P9"`); ErrorCode::degenerate when the geometry cannot
+///         determine the solution (the reason starts with `calib: `).
+Result<Solution> solve(const Problem& problem);
+
+}  // namespace fieldtrack::calib

@@ -1,0 +1,262 @@
+// solve(): validation, the closed form for two sightings, otherwise least squares from the closed form
+// of the best-conditioned pair, Baarda data snooping, covariance and warnings (geometry.md,
+// "Calibration: what is measured and solved").
+#include "fieldtrack/calib/solve.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <span>
+
+#include "closed_form_candidates.hpp"
+#include "determinacy.hpp"
+#include "fieldtrack/transforms/angles.hpp"
+#include "format.hpp"
+#include "least_squares.hpp"
+#include "snooping.hpp"
+#include "validate.hpp"
+#include "warnings.hpp"
+
+namespace fieldtrack::calib {
+namespace {
+
+using detail::Determinacy;
+using detail::Fit;
+using detail::PreparedProblem;
+
+Error degenerate(std::string reason) { return {ErrorCode::degenerate, std::move(reason)}; }
+
+const std::string& point_id(const Problem& problem, const PreparedProblem& prepared, int distinct) {
+  return problem.control_points[static_cast<size_t>(prepared.points[static_cast<size_t>(distinct)].control_index)]
+      .id;
+}
+
+PointSighting mean_sighting(const Problem& problem, const detail::SightedPoint& point) {
+  return {problem.control_points[static_cast<size_t>(point.control_index)].position_m, point.mean};
+}
+
+double max_horizontal_range_m(const PreparedProblem& prepared, const StateVector& state) {
+  double out = 0.0;
+  for (const PointSighting& s : prepared.sightings) {
+    out = std::max(out, (s.point_m.head<2>() - state.head<2>()).norm());
+  }
+  return out;
+}
+
+// The seed: closed form of the best-conditioned pair of distinct points from their mean angles, scored
+// by |sin φ|·min(|β1|, |β2|) (a small floor keeps in-line pairs ranked by elevation); a pair whose closed
+// form fails gives way to the next. Of two candidate stations the one that fits all sightings better wins.
+Result<StateVector> seed_state(const Problem& problem, const PreparedProblem& prepared,
+                               std::span<const int> all) {
+  const size_t m = prepared.points.size();
+  struct Pair {
+    double score;
+    int i, j;
+  };
+  std::vector<Pair> pairs;
+  pairs.reserve(m * (m - 1) / 2);
+  for (size_t i = 0; i < m; ++i) {
+    const transforms::AzEl& a = prepared.points[i].mean;
+    for (size_t j = i + 1; j < m; ++j) {
+      const transforms::AzEl& b = prepared.points[j].mean;
+      const double elevation = std::min(std::abs(a.elevation_rad), std::abs(b.elevation_rad));
+      pairs.push_back({(std::abs(std::sin(a.azimuth_rad - b.azimuth_rad)) + 1e-3) * elevation,
+                       static_cast<int>(i), static_cast<int>(j)});
+    }
+  }
+  std::string first_failure;
+  for (size_t tries = 0; tries < pairs.size(); ++tries) {
+    Pair& best = *std::max_element(pairs.begin(), pairs.end(),
+                                   [](const Pair& x, const Pair& y) { return x.score < y.score; });
+    if (best.score < 0.0) break;
+    best.score = -1.0;
+    const PointSighting first = mean_sighting(problem, prepared.points[static_cast<size_t>(best.i)]);
+    const PointSighting second = mean_sighting(problem, prepared.points[static_cast<size_t>(best.j)]);
+    const detail::ClosedFormCandidates candidates = detail::closed_form_candidates(first, second);
+    if (candidates.count == 0) {
+      if (first_failure.empty()) {
+        first_failure = detail::describe_closed_form_failure(candidates, first, second,
+                                                             point_id(problem, prepared, best.i),
+                                                             point_id(problem, prepared, best.j));
+      }
+      continue;
+    }
+    StateVector seed;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < candidates.count; ++c) {
+      const StateVector x = to_state(candidates.station[static_cast<size_t>(c)], Model::level);
+      const detail::Linearization at = detail::linearize(Model::level, prepared.sightings, all, x);
+      if (at.valid && at.cost < best_cost) {
+        best_cost = at.cost;
+        seed = x;
+      }
+    }
+    if (std::isfinite(best_cost)) return seed;
+  }
+  return degenerate(first_failure.empty() ? std::string("calib: no pair of points gives a start station")
+                                          : first_failure);
+}
+
+Solution make_solution(const Problem& problem, const PreparedProblem& prepared, const StateVector& state,
+                       const Determinacy& determinacy, std::span<const int> kept, Method method,
+                       int iterations, std::vector<std::string> snooping_warnings) {
+  Solution solution;
+  solution.model = problem.model;
+  solution.station = to_station(state);
+  solution.covariance = determinacy.covariance;
+  const auto sigma = [&](int k) { return std::sqrt(determinacy.covariance(k, k)); };
+  solution.sigma.x_m = sigma(kX);
+  solution.sigma.y_m = sigma(kY);
+  solution.sigma.z_m = sigma(kZ);
+  solution.sigma.heading_rad = sigma(kHeading);
+  if (problem.model == Model::tilt) {
+    solution.sigma.tilt_x_rad = sigma(kTiltX);
+    solution.sigma.tilt_y_rad = sigma(kTiltY);
+    solution.sigma.elevation_index_rad = sigma(kElevationIndex);
+  }
+  solution.method = method;
+  solution.iterations = iterations;
+
+  std::vector<char> is_kept(prepared.sightings.size(), 0);
+  for (const int i : kept) is_kept[static_cast<size_t>(i)] = 1;
+  double sum_squares = 0.0;
+  solution.residuals.reserve(prepared.sightings.size());
+  for (size_t i = 0; i < prepared.sightings.size(); ++i) {
+    const PointSighting& s = prepared.sightings[i];
+    const transforms::AzEl r = angle_residual(s.encoder, transforms::observe(solution.station, s.point_m));
+    Residual residual;
+    residual.point_id = problem.sightings[i].point_id;
+    residual.azimuth_rad = r.azimuth_rad;
+    residual.elevation_rad = r.elevation_rad;
+    residual.normalized = std::max(std::abs(r.azimuth_rad), std::abs(r.elevation_rad)) / problem.sigma_rad;
+    residual.outlier = is_kept[i] == 0;
+    if (!residual.outlier) sum_squares += r.azimuth_rad * r.azimuth_rad + r.elevation_rad * r.elevation_rad;
+    solution.residuals.push_back(std::move(residual));
+  }
+  solution.rms_rad = std::sqrt(sum_squares / (2.0 * static_cast<double>(kept.size())));
+
+  const int kept_observations = 2 * static_cast<int>(kept.size());
+  solution.warnings = detail::geometry_warnings(problem, prepared, determinacy, kept_observations);
+  for (std::string& w : snooping_warnings) solution.warnings.push_back(std::move(w));
+  return solution;
+}
+
+Result<Solution> solve_closed_form(const Problem& problem, const PreparedProblem& prepared) {
+  const std::vector<int> kept{0, 1};
+  const PointSighting& first = prepared.sightings[0];
+  const PointSighting& second = prepared.sightings[1];
+  const detail::ClosedFormCandidates candidates = detail::closed_form_candidates(first, second);
+  if (candidates.count != 1) {
+    return degenerate(detail::describe_closed_form_failure(candidates, first, second,
+                                                           problem.sightings[0].point_id,
+                                                           problem.sightings[1].point_id));
+  }
+  const StateVector state = to_state(candidates.station[0], Model::level);
+  const detail::Linearization at = detail::linearize(Model::level, prepared.sightings, kept, state);
+  const Determinacy determinacy =
+      detail::analyse_normal(at.normal, problem.sigma_rad, max_horizontal_range_m(prepared, state));
+  if (!at.valid || !determinacy.determined) return degenerate(detail::describe_undetermined(determinacy));
+  return make_solution(problem, prepared, state, determinacy, kept, Method::closed_form, 0, {});
+}
+
+// Distinct points that keep at least one sighting once `kept[position]` is left out.
+int distinct_points_without(const PreparedProblem& prepared, std::span<const int> kept, int position) {
+  std::vector<char> seen(prepared.points.size(), 0);
+  int count = 0;
+  for (size_t k = 0; k < kept.size(); ++k) {
+    if (static_cast<int>(k) == position) continue;
+    char& s = seen[static_cast<size_t>(prepared.point_of_sighting[static_cast<size_t>(kept[k])])];
+    if (s == 0) {
+      s = 1;
+      ++count;
+    }
+  }
+  return count;
+}
+
+std::string sighting_name(const Problem& problem, int i) {
+  return detail::format("sightings[%d] (%s)", i, problem.sightings[static_cast<size_t>(i)].point_id.c_str());
+}
+
+// geometry.md, Baarda's data snooping: flag the largest |w| > 3, refit without it, repeat while
+// redundancy remains and enough distinct points stay. Returns the warnings it has to give.
+std::vector<std::string> snoop(const Problem& problem, const PreparedProblem& prepared, std::vector<int>& kept,
+                               Fit& fit) {
+  std::vector<std::string> warnings;
+  const int params = parameter_count(problem.model);
+  const int min_points = problem.model == Model::tilt ? 4 : 2;
+  while (2 * static_cast<int>(kept.size()) > params) {
+    const detail::Snoop worst =
+        detail::largest_standardised_residual(problem.model, prepared.sightings, kept, fit, problem.sigma_rad);
+    if (!worst.found || !(std::abs(worst.w) > detail::kSnoopingThreshold)) break;
+    const int sighting = kept[static_cast<size_t>(worst.kept_index)];
+    const char* component = worst.component == 0 ? "azimuth" : "elevation";
+    if (worst.twin >= 0) {
+      warnings.push_back(detail::format(
+          "%s and %s disagree (|w| %.1f > 3 on %s) but the geometry cannot tell which is wrong; both kept",
+          sighting_name(problem, sighting).c_str(),
+          sighting_name(problem, kept[static_cast<size_t>(worst.twin)]).c_str(), std::abs(worst.w), component));
+      break;
+    }
+    if (distinct_points_without(prepared, kept, worst.kept_index) < min_points) {
+      warnings.push_back(detail::format(
+          "%s looks wrong (|w| %.1f > 3 on %s) but leaving it out would leave fewer than %d distinct "
+          "points; kept", sighting_name(problem, sighting).c_str(), std::abs(worst.w), component, min_points));
+      break;
+    }
+    warnings.push_back(detail::format("%s flagged as an outlier (|w| %.1f > 3 on %s) and left out of the "
+                                      "solution", sighting_name(problem, sighting).c_str(),
+                                      std::abs(worst.w), component));
+    kept.erase(kept.begin() + worst.kept_index);
+    const int iterations = fit.iterations;
+    fit = detail::fit_least_squares(problem.model, prepared.sightings, kept, fit.state);
+    fit.iterations += iterations;
+  }
+  return warnings;
+}
+
+Result<Solution> solve_least_squares(const Problem& problem, const PreparedProblem& prepared) {
+  std::vector<int> kept(prepared.sightings.size());
+  std::iota(kept.begin(), kept.end(), 0);
+  Result<StateVector> seed = seed_state(problem, prepared, kept);
+  if (!seed) return seed.error();
+  Fit fit = detail::fit_least_squares(Model::level, prepared.sightings, kept, seed.value());
+  if (problem.model == Model::tilt) {
+    // The tilt model starts from the level solution with zero tilts and index.
+    const int level_iterations = fit.iterations;
+    fit = detail::fit_least_squares(Model::tilt, prepared.sightings, kept,
+                                    to_state(to_station(fit.state), Model::tilt));
+    fit.iterations += level_iterations;
+  }
+  const auto check = [&]() -> std::optional<Error> {
+    const Determinacy d = detail::analyse_normal(fit.normal, problem.sigma_rad,
+                                                 max_horizontal_range_m(prepared, fit.state));
+    if (!d.determined) return degenerate(detail::describe_undetermined(d));
+    if (!fit.converged) {
+      return degenerate(detail::format("calib: least squares did not converge in %d iterations", fit.iterations));
+    }
+    return std::nullopt;
+  };
+  if (auto error = check()) return *error;
+  std::vector<std::string> snooping_warnings = snoop(problem, prepared, kept, fit);
+  if (auto error = check()) return *error;
+  const Determinacy determinacy = detail::analyse_normal(fit.normal, problem.sigma_rad,
+                                                         max_horizontal_range_m(prepared, fit.state));
+  return make_solution(problem, prepared, fit.state, determinacy, kept, Method::least_squares, fit.iterations,
+                       std::move(snooping_warnings));
+}
+
+}  // namespace
+
+Result<Solution> solve(const Problem& problem) {
+  Result<PreparedProblem> prepared = detail::prepare(problem);
+  if (!prepared) return prepared.error();
+  if (problem.model == Model::level && prepared.value().sightings.size() == 2) {
+    return solve_closed_form(problem, prepared.value());
+  }
+  return solve_least_squares(problem, prepared.value());
+}
+
+}  // namespace fieldtrack::calib
