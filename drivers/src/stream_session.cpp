@@ -1,0 +1,114 @@
+// The streaming conversation: the device pushes samples; each is stamped by mapping its device
+// time through the clock tracker, which follows the lower envelope of the receive times.
+#include <cmath>
+
+#include "clock_tracker.hpp"
+#include "session.hpp"
+#include "stream_protocol.hpp"
+
+namespace fieldtrack::drivers {
+namespace {
+
+class StreamSession final : public Session {
+ public:
+  StreamSession(const DriverConfig& config, SessionHost& host)
+      : config_(config),
+        host_(host),
+        timing_{config.serial.character_time(), config.fixed_latency},
+        tracker_(config.stream.window, config.stream.windows) {}
+
+  void on_open(SteadyTime) override {
+    parser_.reset();
+    tracker_.reset();
+    have_sequence_ = false;
+  }
+
+  void on_bytes(std::span<const std::uint8_t> bytes, SteadyTime rx) override {
+    parser_.push(bytes);
+    pushed_ += bytes.size();
+    while (auto frame = parser_.next()) {
+      const auto* s = std::get_if<stream::SampleMsg>(&frame->message);
+      if (s == nullptr) {
+        ++rejected_;  // a command frame has no business coming from the device
+        continue;
+      }
+      handle(*s, timing_.last_byte(rx, pushed_ - frame->end_offset), frame->length);
+    }
+  }
+
+  void on_timer(SteadyTime) override {}
+  std::optional<SteadyTime> deadline() const override { return std::nullopt; }
+
+  CommandResult move_to(double azimuth_deg, double elevation_deg) override {
+    if (std::abs(elevation_deg) > 90.0) return CommandResult::kOutOfRange;
+    const auto bytes = stream::encode(
+        stream::MoveMsg{stream::azimuth_from_deg(azimuth_deg), stream::elevation_from_deg(elevation_deg)});
+    host_.send(bytes);
+    return CommandResult::kAccepted;
+  }
+
+  CommandResult stop() override {
+    host_.send(stream::encode(stream::StopMsg{}));
+    return CommandResult::kAccepted;
+  }
+
+  Capabilities capabilities() const override {
+    Capabilities c;
+    c.pushes_samples = true;
+    c.absolute_move = true;
+    c.stop = true;
+    c.azimuth_resolution_rad = c.elevation_resolution_rad = 2.0 * std::numbers::pi / 4294967296.0;
+    // The device sets its own rate; this is what the line could carry.
+    c.nominal_rate_hz = 1.0 / std::chrono::duration<double>(
+                                  static_cast<std::int64_t>(stream::kSampleFrameSize) * timing_.character_time)
+                                  .count();
+    return c;
+  }
+
+  ParseStats parse_stats() const override {
+    ParseStats s = parser_.stats();
+    s.frames_ok -= rejected_;
+    s.framing_errors += rejected_;
+    return s;
+  }
+
+ private:
+  void handle(const stream::SampleMsg& m, SteadyTime end, std::size_t length) {
+    if (have_sequence_ && m.sequence != last_sequence_ + 1) {
+      const std::uint32_t gap = m.sequence - last_sequence_ - 1;
+      if (gap < 1000000u) host_.counters().frames_lost += gap;
+    }
+    have_sequence_ = true;
+    last_sequence_ = m.sequence;
+    const SteadyTime observed = timing_.latched(end, length);
+    const std::chrono::microseconds device(static_cast<std::int64_t>(m.device_time_us));
+    const auto host = tracker_.update(device, observed.time_since_epoch());
+    RawSample s;
+    s.azimuth_deg = stream::azimuth_to_deg(m.azimuth);
+    s.elevation_deg = stream::elevation_to_deg(m.elevation);
+    s.latched = SteadyTime(std::chrono::duration_cast<SteadyTime::duration>(host));
+    s.received = end;
+    s.device_time = device;
+    s.sequence = m.sequence;
+    s.status_bits = m.status;
+    host_.deliver(s);
+  }
+
+  const DriverConfig& config_;
+  SessionHost& host_;
+  LineTiming timing_;
+  stream::Parser parser_;
+  ClockTracker tracker_;
+  std::uint64_t pushed_ = 0;
+  std::uint64_t rejected_ = 0;
+  bool have_sequence_ = false;
+  std::uint32_t last_sequence_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Session> make_stream_session(const DriverConfig& config, SessionHost& host) {
+  return std::make_unique<StreamSession>(config, host);
+}
+
+}  // namespace fieldtrack::drivers
