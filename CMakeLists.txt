@@ -44,6 +44,7 @@ add_subdirectory(daemon)
 add_subdirectory(tools)
 
 if(FIELDTRACK_BUILD_TESTS)
+  find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
 endif()
