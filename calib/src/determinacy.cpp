@@ -14,7 +14,8 @@ namespace {
 bool is_angle(int param) { return param >= kHeading; }
 
 double sigma_limit(int param, double max_range_m) {
-  return is_angle(param) ? kMaxAngleSigmaRad : kMaxPositionSigmaFraction * max_range_m;
+  if (param == kHeading) return kMaxHeadingSigmaRad;
+  return is_angle(param) ? kMaxLevelingSigmaRad : kMaxPositionSigmaFraction * max_range_m;
 }
 
 }  // namespace

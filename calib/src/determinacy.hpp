@@ -9,12 +9,15 @@
 namespace fieldtrack::calib::detail {
 
 /// A parameter counts as undetermined when JᵀJ is numerically singular (column-scaled eigenvalue ratio
-/// below kSingularRatio), or when its predicted 1σ exceeds kMaxAngleSigmaRad (angles) or
-/// kMaxPositionSigmaFraction of the largest horizontal range to a sighted point (positions): beyond
-/// that the linearisation behind σ²(JᵀJ)⁻¹ no longer holds and the figure means nothing.
-inline constexpr double kSingularRatio = 1e-12;
-inline constexpr double kMaxAngleSigmaRad = 5.0 * transforms::kRadPerDeg;
+/// below kSingularRatio, about ten times the rounding of the unit-diagonal matrix), or when its predicted
+/// 1σ exceeds its limit: kMaxPositionSigmaFraction of the largest horizontal range to a sighted point,
+/// kMaxHeadingSigmaRad, or kMaxLevelingSigmaRad for the tilts and the index (residuals of a leveled
+/// turntable, a fraction of a degree; a 1σ beyond 1° says nothing about them). Beyond these the
+/// linearisation behind σ²(JᵀJ)⁻¹ no longer holds or the figure means nothing.
+inline constexpr double kSingularRatio = 1e-14;
 inline constexpr double kMaxPositionSigmaFraction = 0.1;
+inline constexpr double kMaxHeadingSigmaRad = 5.0 * transforms::kRadPerDeg;
+inline constexpr double kMaxLevelingSigmaRad = 1.0 * transforms::kRadPerDeg;
 
 struct Determinacy {
   bool determined = false;
