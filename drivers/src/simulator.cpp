@@ -211,7 +211,10 @@ class Simulator::Impl {
 
   std::pair<double, double> truth_at(SteadyTime t) const {
     if (t <= history_.front().t) return {history_.front().az, history_.front().el};
-    if (t >= history_.back().t) return {history_.back().az, history_.back().el};
+    if (t >= history_.back().t) {  // within the current step: extrapolate with the current rate
+      const double dt = std::min(std::chrono::duration<double>(t - history_.back().t).count(), 0.002);
+      return {history_.back().az + az_.vel * dt, history_.back().el + el_.vel * dt};
+    }
     const auto it = std::lower_bound(history_.begin(), history_.end(), t,
                                      [](const HistoryPoint& p, SteadyTime x) { return p.t < x; });
     const HistoryPoint& b = *it;
