@@ -1,0 +1,3 @@
+fieldtrack_add_test_suite(test_daemon
+  SOURCES test_solve_json.cpp
+  LIBS fieldtrack::daemon nlohmann_json::nlohmann_json)
