@@ -5,6 +5,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <spdlog/spdlog.h>
@@ -98,10 +99,13 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
     s.counters.bytes_skipped = p.bytes_skipped;
     const auto now = std::chrono::steady_clock::now();
     if (!recent_.empty()) s.last_sample_age = now - recent_.back();
-    // Rate over the last second of samples, and none if the newest is older than that.
-    if (recent_.size() >= 2 && now - recent_.back() < std::chrono::seconds(1)) {
-      const double span = std::chrono::duration<double>(recent_.back() - recent_.front()).count();
-      if (span > 0) s.sample_rate_hz = static_cast<double>(recent_.size() - 1) / span;
+    // Rate over the samples received in the last second.
+    const auto first = std::find_if(recent_.begin(), recent_.end(),
+                                    [&](SteadyTime t) { return now - t < std::chrono::seconds(1); });
+    const auto n = std::distance(first, recent_.end());
+    if (n >= 2) {
+      const double span = std::chrono::duration<double>(recent_.back() - *first).count();
+      if (span > 0) s.sample_rate_hz = static_cast<double>(n - 1) / span;
     }
     s.last_error = last_error_;
     return s;

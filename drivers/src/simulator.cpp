@@ -33,7 +33,6 @@ using namespace std::chrono_literals;
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 constexpr auto kStep = 1ms;
 constexpr auto kHistory = 60s;
-constexpr std::size_t kMaxOutput = 16384;
 
 double wrap_pi(double a) {
   a = std::remainder(a, 2.0 * std::numbers::pi);
@@ -575,16 +574,22 @@ void Simulator::Impl::emit(std::vector<std::uint8_t> frame, SteadyTime due, std:
 void Simulator::Impl::flush(SteadyTime now) {
   std::stable_sort(writes_.begin(), writes_.end(), [](const Write& a, const Write& b) { return a.due < b.due; });
   for (;;) {
+    bool fresh = false;
     if (partial_.empty()) {
       if (writes_.empty() || writes_.front().due > now) return;
       partial_ = std::move(writes_.front().bytes);
       writes_.pop_front();
+      fresh = true;
     }
     const ssize_t n = ::write(link_.master(), partial_.data(), partial_.size());
     if (n < 0) {
-      if (errno != EAGAIN && errno != EWOULDBLOCK) partial_.clear();
-      // Nobody is reading: keep what is started, drop whole frames beyond the buffer.
-      while (!writes_.empty() && writes_.size() * 32 > kMaxOutput) {
+      // Nobody is reading and the pty is full: like a UART talking into the void, drop whole
+      // frames; a frame already begun is finished later so the byte stream stays well-formed.
+      if (fresh || (errno != EAGAIN && errno != EWOULDBLOCK)) {
+        partial_.clear();
+        ++stats_.dropped_frames;
+      }
+      while (!writes_.empty() && writes_.front().due <= now) {
         writes_.pop_front();
         ++stats_.dropped_frames;
       }
