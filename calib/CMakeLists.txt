@@ -5,6 +5,7 @@ add_library(fieldtrack_calib
   src/closed_form.cpp
   src/determinacy.cpp
   src/least_squares.cpp
+  src/seed.cpp
   src/snooping.cpp
   src/validate.cpp
   src/warnings.cpp

@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <limits>
 
 namespace fieldtrack::calib::detail {
 namespace {
@@ -56,6 +57,26 @@ Snoop largest_standardised_residual(Model model, std::span<const PointSighting> 
         return out;
       }
     }
+  }
+  return out;
+}
+
+OutsideTest standardised_prediction_error(Model model, const PointSighting& sighting, const Fit& fit,
+                                          double sigma_rad) {
+  OutsideTest out;
+  const PredictedAngles predicted = predict_angles(to_station(fit.state), model, sighting.point_m);
+  if (!predicted.valid) {
+    out.w = std::numeric_limits<double>::infinity();
+    return out;
+  }
+  const int n = parameter_count(model);
+  const NormalMatrix normal_inverse = fit.normal.ldlt().solve(NormalMatrix::Identity(n, n));
+  const transforms::AzEl r = angle_residual(sighting.encoder, predicted.encoder);
+  const double residual[2] = {r.azimuth_rad, r.elevation_rad};
+  for (int c = 0; c < 2; ++c) {
+    const auto row = predicted.J_angles_state.row(c);
+    const double w = residual[c] / (sigma_rad * std::sqrt(1.0 + (row * normal_inverse * row.transpose())(0, 0)));
+    if (c == 0 || std::abs(w) > std::abs(out.w)) out = {w, c};
   }
   return out;
 }

@@ -25,4 +25,15 @@ struct Snoop {
 Snoop largest_standardised_residual(Model model, std::span<const PointSighting> sightings,
                                     std::span<const int> kept, const Fit& fit, double sigma_rad);
 
+struct OutsideTest {
+  double w = 0.0;     ///< the larger in magnitude of the two components
+  int component = 0;  ///< 0 azimuth, 1 elevation
+};
+
+/// \brief The w-test of a sighting left out of \p fit: its prediction error standardised by its own
+/// variance, r / (σ·sqrt(1 + j·(JᵀJ)⁻¹·jᵀ)). For a linear model this equals the w it would have in a fit
+/// that included it, so a sighting screened out before the fit is judged by the same test.
+OutsideTest standardised_prediction_error(Model model, const PointSighting& sighting, const Fit& fit,
+                                          double sigma_rad);
+
 }  // namespace fieldtrack::calib::detail

@@ -4,6 +4,7 @@
 #include "fieldtrack/calib/solve.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -15,6 +16,7 @@
 #include "fieldtrack/transforms/angles.hpp"
 #include "format.hpp"
 #include "least_squares.hpp"
+#include "seed.hpp"
 #include "snooping.hpp"
 #include "validate.hpp"
 #include "warnings.hpp"
@@ -28,75 +30,12 @@ using detail::PreparedProblem;
 
 Error degenerate(std::string reason) { return {ErrorCode::degenerate, std::move(reason)}; }
 
-const std::string& point_id(const Problem& problem, const PreparedProblem& prepared, int distinct) {
-  return problem.control_points[static_cast<size_t>(prepared.points[static_cast<size_t>(distinct)].control_index)]
-      .id;
-}
-
-PointSighting mean_sighting(const Problem& problem, const detail::SightedPoint& point) {
-  return {problem.control_points[static_cast<size_t>(point.control_index)].position_m, point.mean};
-}
-
 double max_horizontal_range_m(const PreparedProblem& prepared, const StateVector& state) {
   double out = 0.0;
   for (const PointSighting& s : prepared.sightings) {
     out = std::max(out, (s.point_m.head<2>() - state.head<2>()).norm());
   }
   return out;
-}
-
-// The seed: closed form of the best-conditioned pair of distinct points from their mean angles, scored
-// by |sin φ|·min(|β1|, |β2|) (a small floor keeps in-line pairs ranked by elevation); a pair whose closed
-// form fails gives way to the next. Of two candidate stations the one that fits all sightings better wins.
-Result<StateVector> seed_state(const Problem& problem, const PreparedProblem& prepared,
-                               std::span<const int> all) {
-  const size_t m = prepared.points.size();
-  struct Pair {
-    double score;
-    int i, j;
-  };
-  std::vector<Pair> pairs;
-  pairs.reserve(m * (m - 1) / 2);
-  for (size_t i = 0; i < m; ++i) {
-    const transforms::AzEl& a = prepared.points[i].mean;
-    for (size_t j = i + 1; j < m; ++j) {
-      const transforms::AzEl& b = prepared.points[j].mean;
-      const double elevation = std::min(std::abs(a.elevation_rad), std::abs(b.elevation_rad));
-      pairs.push_back({(std::abs(std::sin(a.azimuth_rad - b.azimuth_rad)) + 1e-3) * elevation,
-                       static_cast<int>(i), static_cast<int>(j)});
-    }
-  }
-  std::string first_failure;
-  for (size_t tries = 0; tries < pairs.size(); ++tries) {
-    Pair& best = *std::max_element(pairs.begin(), pairs.end(),
-                                   [](const Pair& x, const Pair& y) { return x.score < y.score; });
-    if (best.score < 0.0) break;
-    best.score = -1.0;
-    const PointSighting first = mean_sighting(problem, prepared.points[static_cast<size_t>(best.i)]);
-    const PointSighting second = mean_sighting(problem, prepared.points[static_cast<size_t>(best.j)]);
-    const detail::ClosedFormCandidates candidates = detail::closed_form_candidates(first, second);
-    if (candidates.count == 0) {
-      if (first_failure.empty()) {
-        first_failure = detail::describe_closed_form_failure(candidates, first, second,
-                                                             point_id(problem, prepared, best.i),
-                                                             point_id(problem, prepared, best.j));
-      }
-      continue;
-    }
-    StateVector seed;
-    double best_cost = std::numeric_limits<double>::infinity();
-    for (int c = 0; c < candidates.count; ++c) {
-      const StateVector x = to_state(candidates.station[static_cast<size_t>(c)], Model::level);
-      const detail::Linearization at = detail::linearize(Model::level, prepared.sightings, all, x);
-      if (at.valid && at.cost < best_cost) {
-        best_cost = at.cost;
-        seed = x;
-      }
-    }
-    if (std::isfinite(best_cost)) return seed;
-  }
-  return degenerate(first_failure.empty() ? std::string("calib: no pair of points gives a start station")
-                                          : first_failure);
 }
 
 Solution make_solution(const Problem& problem, const PreparedProblem& prepared, const StateVector& state,
@@ -217,12 +156,14 @@ std::vector<std::string> snoop(const Problem& problem, const PreparedProblem& pr
   return warnings;
 }
 
-Result<Solution> solve_least_squares(const Problem& problem, const PreparedProblem& prepared) {
-  std::vector<int> kept(prepared.sightings.size());
-  std::iota(kept.begin(), kept.end(), 0);
-  Result<StateVector> seed = seed_state(problem, prepared, kept);
-  if (!seed) return seed.error();
-  Fit fit = detail::fit_least_squares(Model::level, prepared.sightings, kept, seed.value());
+// Distinct points among the kept sightings.
+int distinct_points(const PreparedProblem& prepared, std::span<const int> kept) {
+  return distinct_points_without(prepared, kept, -1);
+}
+
+Fit fit_model(const Problem& problem, const PreparedProblem& prepared, std::span<const int> kept,
+              const StateVector& level_start) {
+  Fit fit = detail::fit_least_squares(Model::level, prepared.sightings, kept, level_start);
   if (problem.model == Model::tilt) {
     // The tilt model starts from the level solution with zero tilts and index.
     const int level_iterations = fit.iterations;
@@ -230,6 +171,52 @@ Result<Solution> solve_least_squares(const Problem& problem, const PreparedProbl
                                     to_state(to_station(fit.state), Model::tilt));
     fit.iterations += level_iterations;
   }
+  return fit;
+}
+
+// The first fit leaves out sightings beyond the gross gate at the seed (a wrong mark can pull a plain fit
+// where it has no minimum); each comes back if its w-test at that fit passes, and is flagged otherwise.
+Fit first_fit(const Problem& problem, const PreparedProblem& prepared, const StateVector& seed,
+              std::vector<int>& kept, std::vector<std::string>& warnings) {
+  const int min_points = problem.model == Model::tilt ? 4 : 2;
+  std::vector<int> inside = detail::within_gross_gate(prepared, seed, problem.sigma_rad);
+  if (inside.size() == kept.size() || distinct_points(prepared, inside) < min_points ||
+      2 * static_cast<int>(inside.size()) < parameter_count(problem.model)) {
+    return fit_model(problem, prepared, kept, seed);
+  }
+  Fit fit = fit_model(problem, prepared, inside, seed);
+  std::vector<int> screened;
+  std::set_difference(kept.begin(), kept.end(), inside.begin(), inside.end(), std::back_inserter(screened));
+  std::vector<int> readmitted;
+  for (const int i : screened) {
+    const detail::OutsideTest test = detail::standardised_prediction_error(
+        problem.model, prepared.sightings[static_cast<size_t>(i)], fit, problem.sigma_rad);
+    if (std::abs(test.w) <= detail::kSnoopingThreshold) {
+      readmitted.push_back(i);
+    } else {
+      warnings.push_back(detail::format(
+          "%s flagged as an outlier (|w| %.1f > 3 on %s) and left out of the solution",
+          sighting_name(problem, i).c_str(), std::abs(test.w), test.component == 0 ? "azimuth" : "elevation"));
+    }
+  }
+  kept = inside;
+  if (!readmitted.empty()) {
+    kept.insert(kept.end(), readmitted.begin(), readmitted.end());
+    std::sort(kept.begin(), kept.end());
+    const int iterations = fit.iterations;
+    fit = fit_model(problem, prepared, kept, fit.state.head<kLevelParams>());
+    fit.iterations += iterations;
+  }
+  return fit;
+}
+
+Result<Solution> solve_least_squares(const Problem& problem, const PreparedProblem& prepared) {
+  Result<StateVector> seed = detail::seed_state(problem, prepared);
+  if (!seed) return seed.error();
+  std::vector<int> kept(prepared.sightings.size());
+  std::iota(kept.begin(), kept.end(), 0);
+  std::vector<std::string> snooping_warnings;
+  Fit fit = first_fit(problem, prepared, seed.value(), kept, snooping_warnings);
   const auto check = [&]() -> std::optional<Error> {
     const Determinacy d = detail::analyse_normal(fit.normal, problem.sigma_rad,
                                                  max_horizontal_range_m(prepared, fit.state));
@@ -240,7 +227,8 @@ Result<Solution> solve_least_squares(const Problem& problem, const PreparedProbl
     return std::nullopt;
   };
   if (auto error = check()) return *error;
-  std::vector<std::string> snooping_warnings = snoop(problem, prepared, kept, fit);
+  std::vector<std::string> more = snoop(problem, prepared, kept, fit);
+  snooping_warnings.insert(snooping_warnings.end(), more.begin(), more.end());
   if (auto error = check()) return *error;
   const Determinacy determinacy = detail::analyse_normal(fit.normal, problem.sigma_rad,
                                                          max_horizontal_range_m(prepared, fit.state));

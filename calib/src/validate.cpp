@@ -99,7 +99,9 @@ std::optional<Error> check_geometry(const Problem& problem, const PreparedProble
           std::abs(transforms::wrap_pi(points[i].mean.azimuth_rad - points[j].mean.azimuth_rad)) <
               problem.sigma_rad &&
           std::abs(points[i].mean.elevation_rad - points[j].mean.elevation_rad) < problem.sigma_rad;
-      if (same_height && same_direction) {
+      // With a third point the station is fixed without this pair, and one of its sightings is a
+      // blunder (typically the other mark sighted) for data snooping to find; with two there is none.
+      if (same_height && same_direction && distinct == 2) {
         return degenerate(format("calib: points %s and %s are seen in the same direction (azimuth %.4f°, "
                                  "elevation %.4f°) though they are %.3f m apart at the same height: no "
                                  "station can see them so", a.id.c_str(), b.id.c_str(),

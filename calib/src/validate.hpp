@@ -26,8 +26,8 @@ struct PreparedProblem {
 /// \brief Checks \p problem and prepares it for the solver.
 /// \return ErrorCode::bad_input for malformed input (naming the field), ErrorCode::degenerate for
 ///         fewer than 2 (tilt: 4) distinct sighted points, sighted points within 1 mm of each other,
-///         every line of sight within 3σ of horizontal, or two points at the same height seen in the
-///         same direction.
+///         every line of sight within 3σ of horizontal, or the only two sighted points at the same
+///         height seen in the same direction (with more points that is a blunder for data snooping).
 Result<PreparedProblem> prepare(const Problem& problem);
 
 inline constexpr double kCoincidentPointsM = 1e-3;

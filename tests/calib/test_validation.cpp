@@ -88,9 +88,12 @@ TEST(Validation, DegenerateGeometryIsRefusedWithItsReason) {
       {"coincident marks, both sighted",
        [](Problem& p) { p.control_points[3].position_m = p.control_points[1].position_m + Eigen::Vector3d(0, 0.0005, 0); },
        ErrorCode::degenerate, "points P2 and P4 are 0.0005 m apart"},
-      {"two points at the same height seen in the same direction",
-       [](Problem& p) { p.sightings[4].encoder = p.sightings[1].encoder; }, ErrorCode::degenerate,
-       "points P2 and P5 are seen in the same direction"},
+      {"the only two points, at the same height, seen in the same direction",
+       [](Problem& p) {
+         p.sightings = {p.sightings[1], p.sightings[4]};
+         p.sightings[1].encoder = p.sightings[0].encoder;
+       },
+       ErrorCode::degenerate, "points P2 and P5 are seen in the same direction"},
   });
 }
 
