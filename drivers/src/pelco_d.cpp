@@ -35,9 +35,11 @@ std::uint16_t tilt_to_centideg(double elevation_deg) {
   return static_cast<std::uint16_t>(-c);
 }
 
-double tilt_from_centideg(std::uint16_t centideg, double max_down_deg) {
+std::optional<double> tilt_from_centideg(std::uint16_t centideg, double max_down_deg) {
   const double deg = centideg / 100.0;
-  return deg <= max_down_deg ? -deg : 360.0 - deg;
+  if (deg <= max_down_deg) return -deg;
+  if (deg >= 270.0 && deg < 360.0) return 360.0 - deg;
+  return std::nullopt;
 }
 
 void Parser::skip(std::size_t n) {

@@ -49,8 +49,9 @@ std::uint16_t pan_to_centideg(double pan_deg);
 double pan_from_centideg(std::uint16_t centideg);
 /// \brief Tilt word for an elevation (positive up) in degrees.
 std::uint16_t tilt_to_centideg(double elevation_deg);
-/// \brief Elevation (positive up) from a tilt word; readings up to max_down_deg are below the horizon.
-double tilt_from_centideg(std::uint16_t centideg, double max_down_deg);
+/// \brief Elevation (positive up) from a tilt word: readings up to max_down_deg are below the
+/// horizon, readings from 270 deg on above it; anything between is no tilt this head can have.
+std::optional<double> tilt_from_centideg(std::uint16_t centideg, double max_down_deg);
 
 /// \brief Finds frames in a byte stream. Resynchronises on the next FF after a bad checksum; a bad
 /// frame counts one checksum error, and further candidates inside its 7 bytes are only skipped.

@@ -102,16 +102,20 @@ class PelcoSession final : public Session {
       ++rejected_;
       return;
     }
+    const auto deg = pan ? std::optional<double>(pelco::pan_from_centideg(f.data()))
+                         : pelco::tilt_from_centideg(f.data(), config_.pelco.max_down_deg);
+    if (!deg) {
+      ++rejected_;
+      return;
+    }
     const Axis axis = pan ? Axis::kPan : Axis::kTilt;
     const SteadyTime end = timing_.last_byte(rx, pushed_ - f.end_offset);
     const SteadyTime latched = timing_.latched(end, pelco::kFrameSize);
-    const double deg = pan ? pelco::pan_from_centideg(f.data())
-                           : pelco::tilt_from_centideg(f.data(), config_.pelco.max_down_deg);
     if (in_flight_ && in_flight_->axis == axis) {
       in_flight_.reset();
       if (next_query_ <= rx) send_query(rx);
     }
-    if (auto sample = pairing_.push(axis, latched, end, deg)) host_.deliver(*sample);
+    if (auto sample = pairing_.push(axis, latched, end, *deg)) host_.deliver(*sample);
   }
 
   const DriverConfig& config_;

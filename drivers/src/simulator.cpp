@@ -392,7 +392,8 @@ void Simulator::Impl::handle_pelco(const pelco::Frame& f, SteadyTime arrival) {
     case pelco::kQueryTilt: jobs_.push_back({arrival, Job::kPelcoTilt, {}}); break;
     case pelco::kSetPan: command_move(pelco::pan_from_centideg(f.data()), std::nullopt); break;
     case pelco::kSetTilt:
-      command_move(std::nullopt, pelco::tilt_from_centideg(f.data(), config_.pelco.max_down_deg));
+      if (const auto el = pelco::tilt_from_centideg(f.data(), config_.pelco.max_down_deg))
+        command_move(std::nullopt, *el);
       break;
     case 0x00:
       trajectory_ = nullptr;
