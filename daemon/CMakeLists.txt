@@ -1,6 +1,8 @@
 # fieldtrack::daemon: everything of fieldtrackd that is not main(): JSON codecs, and (with the daemon
 # issue) the sockets, the live path, the calibration session and the store.
 add_library(fieldtrack_daemon
+  src/calibration_record.cpp
+  src/calibration_store.cpp
   src/json_fields.cpp
   src/solve_json.cpp)
 add_library(fieldtrack::daemon ALIAS fieldtrack_daemon)
