@@ -57,7 +57,9 @@ Fit fit_least_squares(Model model, std::span<const PointSighting> sightings, std
     if (!step.allFinite()) break;
     const StateVector candidate = fit.state + step;
     Linearization next = linearize(model, sightings, kept, candidate);
-    const bool done = negligible(step);
+    // Done when the step is below the tolerances, or when the decrease it promises (gᵀδ, the Gauss-Newton
+    // model's) is lost in the rounding of the cost: further steps would only wander in that noise.
+    const bool done = negligible(step) || step.dot(current.gradient) <= 1e-15 * current.cost + 1e-40;
     if (next.valid && next.cost <= current.cost) {
       fit.state = candidate;
       current = next;

@@ -42,8 +42,16 @@ StationPose to_station(const StateVector& state) {
 }
 
 AzEl angle_residual(AzEl observed, AzEl predicted) {
-  return {transforms::wrap_pi(observed.azimuth_rad - predicted.azimuth_rad),
-          observed.elevation_rad - predicted.elevation_rad};
+  // Both azimuths are usually in (-pi, pi] already; one turn fixes their difference without the cost
+  // of std::remainder, which dominated the solver's profile.
+  double azimuth = observed.azimuth_rad - predicted.azimuth_rad;
+  if (azimuth > transforms::kPi) {
+    azimuth -= 2.0 * transforms::kPi;
+  } else if (azimuth <= -transforms::kPi) {
+    azimuth += 2.0 * transforms::kPi;
+  }
+  if (!(azimuth > -transforms::kPi && azimuth <= transforms::kPi)) azimuth = transforms::wrap_pi(azimuth);
+  return {azimuth, observed.elevation_rad - predicted.elevation_rad};
 }
 
 PredictedAngles predict_angles(const StationPose& station, Model model, const Eigen::Vector3d& point_G) {

@@ -26,14 +26,23 @@ struct LevelPredictor {
   Eigen::Vector3d position;
 };
 
-double truncated_cost(const PreparedProblem& prepared, const StateVector& state, double gate_rad) {
+struct Consensus {
+  double cost = std::numeric_limits<double>::infinity();  ///< Σ min(r, gate)² over all sightings
+  bool all_inside = false;                                 ///< no sighting beyond the gate
+};
+
+Consensus consensus(const PreparedProblem& prepared, const StateVector& state, double gate_rad) {
   const LevelPredictor predictor(state);
+  Consensus out;
   double cost = 0.0;
+  bool all_inside = true;
   for (const PointSighting& s : prepared.sightings) {
-    const double r = std::min(predictor.max_abs_residual(s), gate_rad);
-    cost += r * r;
+    const double r = predictor.max_abs_residual(s);
+    all_inside = all_inside && r <= gate_rad;
+    cost += std::min(r, gate_rad) * std::min(r, gate_rad);
   }
-  return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
+  if (std::isfinite(cost)) out = {cost, all_inside};
+  return out;
 }
 
 PointSighting mean_sighting(const Problem& problem, const SightedPoint& point) {
@@ -82,14 +91,17 @@ Result<StateVector> seed_state(const Problem& problem, const PreparedProblem& pr
       continue;
     }
     ++successes;
+    bool agreed = false;
     for (int c = 0; c < candidates.count; ++c) {
       const StateVector x = to_state(candidates.station[static_cast<size_t>(c)], Model::level);
-      const double cost = truncated_cost(prepared, x, gate);
-      if (cost < best_cost) {
-        best_cost = cost;
+      const Consensus fit = consensus(prepared, x, gate);
+      if (fit.cost < best_cost) {
+        best_cost = fit.cost;
         best_seed = x;
+        agreed = fit.all_inside;
       }
     }
+    if (agreed) break;  // every sighting agrees with this pair: no other pair can do better by the gate
   }
   if (std::isfinite(best_cost)) return best_seed;
   return Error{ErrorCode::degenerate,

@@ -21,7 +21,8 @@ inline double gross_gate_rad(double sigma_rad) { return std::max(1.0 * transform
 
 /// \brief The seed: pairs scored by |sin φ|·min(|β1|, |β2|) (a small floor keeps in-line pairs ranked by
 /// elevation); of the first kSeedPairs whose closed form succeeds, the candidate station with the least
-/// truncated cost Σ min(r², gate²) over all sightings wins.
+/// truncated cost Σ min(r², gate²) over all sightings wins; the search stops at the first candidate
+/// that every sighting agrees with (all within the gate).
 /// \return ErrorCode::degenerate, with the best pair's closed-form reason, if no pair gives a station.
 Result<StateVector> seed_state(const Problem& problem, const PreparedProblem& prepared);
 

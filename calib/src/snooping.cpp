@@ -41,7 +41,8 @@ Snoop largest_standardised_residual(Model model, std::span<const PointSighting> 
       }
     }
   }
-  if (!out.found) return out;
+  // Separability matters only for a sighting that is going to be flagged.
+  if (!out.found || !(std::abs(out.w) > kSnoopingThreshold)) return out;
 
   for (size_t k = 0; k < kept.size(); ++k) {
     if (static_cast<int>(k) == out.kept_index) continue;

@@ -18,7 +18,8 @@ struct Snoop {
   int kept_index = -1;  ///< position in `kept` of the sighting with the largest |w|
   int component = 0;    ///< 0 azimuth, 1 elevation
   double w = 0.0;       ///< its standardised residual
-  int twin = -1;        ///< position in `kept` of a sighting it cannot be told from, or -1
+  int twin = -1;        ///< position in `kept` of a sighting it cannot be told from, or -1 (looked
+                        ///< for only when |w| exceeds kSnoopingThreshold)
 };
 
 /// \brief The largest standardised residual at \p fit over the kept sightings.
