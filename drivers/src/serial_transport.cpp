@@ -84,6 +84,10 @@ int open_serial(const SerialConfig& config, std::string& error) {
     return -1;
   }
   release(std::move(port));
+  // Raw bytes whatever the port's previous owner left: no echo, no line discipline, no CR/LF mapping.
+  settings.c_lflag &= ~static_cast<tcflag_t>(ECHO | ECHONL | ICANON | ISIG | IEXTEN);
+  settings.c_oflag &= ~static_cast<tcflag_t>(OPOST);
+  settings.c_iflag &= ~static_cast<tcflag_t>(INLCR | IGNCR | ICRNL | ISTRIP | BRKINT | PARMRK);
   settings.c_cc[VMIN] = 1;
   settings.c_cc[VTIME] = 0;
   if (::tcsetattr(fd, TCSANOW, &settings) != 0) {
