@@ -9,3 +9,4 @@ endfunction()
 
 fieldtrack_add_bench(bench_transforms SOURCES bench_transforms.cpp LIBS fieldtrack::transforms)
 fieldtrack_add_bench(bench_calib SOURCES bench_calib.cpp LIBS fieldtrack::calib)
+fieldtrack_add_bench(bench_drivers SOURCES bench_drivers.cpp LIBS fieldtrack::drivers_internal)

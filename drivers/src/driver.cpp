@@ -33,6 +33,12 @@ std::unique_ptr<Session> make_session(const DriverConfig& c, SessionHost& host) 
   throw std::invalid_argument("protocol: unknown");
 }
 
+// The one place where a protocol's own direction joins the configured sign (Pelco heads that count
+// clockwise).
+int azimuth_sign(const DriverConfig& c) {
+  return c.protocol == Protocol::kPelcoD && c.pelco.pan_clockwise ? -c.azimuth.sign : c.azimuth.sign;
+}
+
 DriverConfig checked(DriverConfig c) {
   if (auto e = c.validate()) throw std::invalid_argument("driver config: " + *e);
   return c;
@@ -52,6 +58,7 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
         reconnect_timer_(io),
         session_timer_(io),
         session_(make_session(config_, *this)),
+        azimuth_sign_(azimuth_sign(config_)),
         backoff_(config_.reconnect.initial_delay) {}
 
   void start() {
@@ -72,7 +79,7 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
     if (!transport_.is_open()) return CommandResult::kNotConnected;
     if (!std::isfinite(target.azimuth_rad) || !std::isfinite(target.elevation_rad))
       return CommandResult::kOutOfRange;
-    const double az = config_.azimuth.zero_offset_deg + config_.azimuth.sign * target.azimuth_rad / kRadPerDeg;
+    const double az = config_.azimuth.zero_offset_deg + azimuth_sign_ * target.azimuth_rad / kRadPerDeg;
     const double el =
         config_.elevation.zero_offset_deg + config_.elevation.sign * target.elevation_rad / kRadPerDeg;
     const auto r = session_->move_to(az, el);
@@ -123,7 +130,7 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
   void deliver(const RawSample& raw) override {
     Sample s;
     s.angles.azimuth_rad =
-        wrap_pi(config_.azimuth.sign * (raw.azimuth_deg - config_.azimuth.zero_offset_deg) * kRadPerDeg);
+        wrap_pi(azimuth_sign_ * (raw.azimuth_deg - config_.azimuth.zero_offset_deg) * kRadPerDeg);
     s.angles.elevation_rad = config_.elevation.sign * (raw.elevation_deg - config_.elevation.zero_offset_deg) * kRadPerDeg;
     s.host_time = to_host_time(raw.latched);
     s.receive_time = to_host_time(raw.received);
@@ -206,6 +213,7 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
   boost::asio::steady_timer reconnect_timer_;
   boost::asio::steady_timer session_timer_;
   std::unique_ptr<Session> session_;
+  int azimuth_sign_;
   Counters counters_;
   LinkState state_ = LinkState::kStopped;
   std::chrono::milliseconds backoff_;

@@ -88,8 +88,8 @@ class FlirSession final : public Session {
     c.stop = true;
     c.azimuth_resolution_rad = pan_res_arcsec_ * std::numbers::pi / (180.0 * 3600.0);
     c.elevation_resolution_rad = tilt_res_arcsec_ * std::numbers::pi / (180.0 * 3600.0);
-    // "PP " out, "* -12345\r\n" back: about 13 characters a reply.
-    const auto cycle = 13 * timing_.character_time + timing_.fixed_latency;
+    // "PP " out, "* -1234\r\n" back: about 11 characters a reply.
+    const auto cycle = 11 * timing_.character_time + timing_.fixed_latency;
     const auto period = std::max<std::chrono::nanoseconds>(cycle, config_.poll_period);
     c.nominal_rate_hz = 1.0 / std::chrono::duration<double>(period).count();
     return c;

@@ -87,7 +87,9 @@ class Simulator::Impl {
         link_(config_.link_dir, config_.link_name.empty() ? default_link_name(config_.protocol) : config_.link_name),
         rng_(config_.seed),
         char_time_(SerialConfig{"-", config_.baud}.character_time()),
-        start_(std::chrono::steady_clock::now()) {
+        start_(std::chrono::steady_clock::now()),
+        azimuth_sign_(config_.protocol == Protocol::kPelcoD && config_.pelco.pan_clockwise ? -config_.azimuth.sign
+                                                                                           : config_.azimuth.sign) {
     az_.pos = config_.initial.azimuth_rad;
     el_.pos = config_.initial.elevation_rad;
     target_ = config_.initial;
@@ -226,7 +228,7 @@ class Simulator::Impl {
   std::pair<double, double> read_encoders(SteadyTime t) {
     const auto [az, el] = truth_at(t);
     std::normal_distribution<double> noise(0.0, config_.noise_arcsec / 3600.0);
-    double a = config_.azimuth.zero_offset_deg + config_.azimuth.sign * az / kRadPerDeg + noise(rng_);
+    double a = config_.azimuth.zero_offset_deg + azimuth_sign_ * az / kRadPerDeg + noise(rng_);
     double e = config_.elevation.zero_offset_deg + config_.elevation.sign * el / kRadPerDeg + noise(rng_);
     if (config_.quantum_arcsec > 0) {
       const double q = config_.quantum_arcsec / 3600.0;
@@ -241,7 +243,7 @@ class Simulator::Impl {
     if (trajectory_) target_ = {az_.pos, el_.pos};
     trajectory_ = nullptr;
     if (raw_az_deg)
-      target_.azimuth_rad = config_.azimuth.sign * (*raw_az_deg - config_.azimuth.zero_offset_deg) * kRadPerDeg;
+      target_.azimuth_rad = azimuth_sign_ * (*raw_az_deg - config_.azimuth.zero_offset_deg) * kRadPerDeg;
     if (raw_el_deg)
       target_.elevation_rad = config_.elevation.sign * (*raw_el_deg - config_.elevation.zero_offset_deg) * kRadPerDeg;
     ++stats_.moves;
@@ -269,6 +271,7 @@ class Simulator::Impl {
   std::mt19937_64 rng_;
   std::chrono::nanoseconds char_time_;
   SteadyTime start_;
+  int azimuth_sign_;  // as the driver's: a clockwise Pelco head flips it
   Axis az_;
   Axis el_;
   transforms::AzEl target_;

@@ -138,7 +138,7 @@ def make_pelco():
         if axis == "P":
             deg = (350.0 + 1.25 * k) % 360.0
             word = round(deg * 100)
-            value = wrap180(word / 100.0)
+            value = wrap180(-word / 100.0)  # pelco.pan_clockwise (the default): geometry azimuth = -pan
         else:
             el = -3.0 + 0.2 * k
             word = round(-el * 100) if el <= 0 else 36000 - round(el * 100)

@@ -55,8 +55,9 @@ struct ReconnectConfig {
 /// \brief Pelco-D specifics. Vendors differ in pan direction and tilt range.
 struct PelcoConfig {
   std::uint8_t address = 1;  // 1..255
-  /// Pan counts increase clockwise seen from above (most CCTV heads). The sign in AxisConfig is
-  /// applied after this, so leave it at +1 for such heads.
+  /// Pan counts increase clockwise seen from above (most CCTV heads). The driver then flips the
+  /// azimuth sign: geometry azimuth = -azimuth.sign * (pan - azimuth.zero_offset_deg), so the zero
+  /// offset stays in the head's own pan reading.
   bool pan_clockwise = true;
   /// Tilt readings above this many degrees below the horizon are taken as "above the horizon"
   /// (36000 - 100*elevation). Heads that tilt 90 deg down and 40 deg up: 90.
