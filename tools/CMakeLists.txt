@@ -4,3 +4,4 @@ add_executable(fieldtrack
   cli/solve_command.cpp)
 target_link_libraries(fieldtrack PRIVATE fieldtrack::daemon)
 fieldtrack_target_defaults(fieldtrack)
+add_subdirectory(sim)
