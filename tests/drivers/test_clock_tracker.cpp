@@ -27,7 +27,7 @@ struct Rms {
 
 // 1000 samples/s for 20 s; the device clock runs 50 ppm fast from an arbitrary origin; reads are
 // late by an exponential delay of mean 400 us with occasional 5 ms scheduling stalls.
-TEST(ClockTracker, RemovesReadJitterAndLearnsDrift) {
+TEST(DriversClockTracker, RemovesReadJitterAndLearnsDrift) {
   ClockTracker tracker(std::chrono::milliseconds(250), 40);
   std::mt19937_64 rng(3);
   std::exponential_distribution<double> delay(1.0 / 400e3);
@@ -54,7 +54,7 @@ TEST(ClockTracker, RemovesReadJitterAndLearnsDrift) {
   EXPECT_EQ(tracker.resets(), 0u);
 }
 
-TEST(ClockTracker, RestartsWhenTheDeviceClockJumps) {
+TEST(DriversClockTracker, RestartsWhenTheDeviceClockJumps) {
   ClockTracker tracker(std::chrono::milliseconds(100), 10);
   const nanoseconds host0 = std::chrono::hours(5);
   for (int i = 0; i < 500; ++i) tracker.update(std::chrono::milliseconds(i), host0 + std::chrono::milliseconds(i));
@@ -65,7 +65,7 @@ TEST(ClockTracker, RestartsWhenTheDeviceClockJumps) {
   EXPECT_EQ(mapped, host1);
 }
 
-TEST(ClockTracker, TrackedTimesBeatRawReceiveTimesThroughThePty) {
+TEST(DriversClockTracker, TrackedTimesBeatRawReceiveTimesThroughThePty) {
   SimulatorConfig sc;
   sc.clock_drift_ppm = 80.0;
   Simulator sim(sc);

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <ostream>
+
 #include "rig.hpp"
 
 namespace fieldtrack::drivers::test {
@@ -20,6 +22,8 @@ struct Case {
   double rms_limit_arcsec;  // per axis at rest: 20" noise and the protocol's quantisation
   double moving_limit_arcsec;  // median |error| while moving at up to 19 deg/s
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << to_string(c.protocol) << " at " << c.baud; }
+
 
 SimulatorConfig sim_config(const Case& c) {
   SimulatorConfig s;
@@ -142,7 +146,7 @@ TEST_P(EndToEnd, MoveToReachesTargetInGeometryAngles) {
   EXPECT_GE(sim.stats().moves, 1u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Protocols, EndToEnd,
+INSTANTIATE_TEST_SUITE_P(Drivers, EndToEnd,
                          ::testing::Values(Case{Protocol::kPelcoD, 9600, 30.0, 30.0, 60.0},
                                            Case{Protocol::kFlirPtu, 9600, 30.0, 32.0, 60.0},
                                            Case{Protocol::kStream, 921600, 500.0, 26.0, 30.0}),

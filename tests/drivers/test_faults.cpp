@@ -7,6 +7,8 @@
 #include <cmath>
 #include <set>
 
+#include <ostream>
+
 #include "rig.hpp"
 
 namespace fieldtrack::drivers::test {
@@ -30,6 +32,8 @@ struct FaultCase {
   std::uint32_t baud;
   std::uint64_t frames;  // faulty-phase frames to send
 };
+void PrintTo(const FaultCase& c, std::ostream* os) { *os << to_string(c.protocol) << " at " << c.baud; }
+
 
 class Corruption : public ::testing::TestWithParam<FaultCase> {};
 
@@ -104,7 +108,7 @@ TEST_P(Corruption, CountersMatchInjectionsAndNoBadSampleIsDelivered) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Protocols, Corruption,
+INSTANTIATE_TEST_SUITE_P(Drivers, Corruption,
                          ::testing::Values(FaultCase{Protocol::kPelcoD, 115200, 1500},
                                            FaultCase{Protocol::kFlirPtu, 115200, 1500},
                                            FaultCase{Protocol::kStream, 921600, 3000}),
@@ -119,6 +123,8 @@ struct PlugCase {
   std::uint32_t baud;
   int cycles;
 };
+void PrintTo(const PlugCase& c, std::ostream* os) { *os << to_string(c.protocol) << ", " << c.cycles << " cycles"; }
+
 
 class Unplug : public ::testing::TestWithParam<PlugCase> {};
 
@@ -151,7 +157,7 @@ TEST_P(Unplug, ReplugCyclesResumeWithoutLeaks) {
   EXPECT_EQ(std::count(states.begin(), states.end(), LinkState::kDisconnected), c.cycles);
 }
 
-INSTANTIATE_TEST_SUITE_P(Protocols, Unplug,
+INSTANTIATE_TEST_SUITE_P(Drivers, Unplug,
                          ::testing::Values(PlugCase{Protocol::kStream, 921600, 200},
                                            PlugCase{Protocol::kPelcoD, 115200, 10},
                                            PlugCase{Protocol::kFlirPtu, 115200, 10}),
@@ -163,7 +169,7 @@ INSTANTIATE_TEST_SUITE_P(Protocols, Unplug,
 
 // Nothing listens while unplugged: the driver retries on its backoff, counts failed opens, keeps
 // its state "disconnected" and delivers nothing.
-TEST(Unplug, StaysDisconnectedAndRetriesWhileGone) {
+TEST(DriversUnplug, StaysDisconnectedAndRetriesWhileGone) {
   SimulatorConfig sc;
   Simulator sim(sc);
   DriverRig rig(config_for(sim, Protocol::kStream, 921600));

@@ -25,7 +25,7 @@ auto drain(Parser& p) {
 
 // --- Pelco-D ---
 
-TEST(PelcoD, FramesAndChecksums) {
+TEST(DriversPelcoD, FramesAndChecksums) {
   struct Row {
     pelco::Bytes frame;
     pelco::Bytes expected;
@@ -42,7 +42,7 @@ TEST(PelcoD, FramesAndChecksums) {
   for (const Row& r : rows) EXPECT_EQ(r.frame, r.expected);
 }
 
-TEST(PelcoD, TiltWords) {
+TEST(DriversPelcoD, TiltWords) {
   struct Row {
     double elevation_deg;
     std::uint16_t word;
@@ -61,7 +61,7 @@ TEST(PelcoD, TiltWords) {
   EXPECT_EQ(pelco::pan_to_centideg(360.0), 0);
 }
 
-TEST(PelcoD, ParserResynchronisesAndCountsOnce) {
+TEST(DriversPelcoD, ParserResynchronisesAndCountsOnce) {
   const auto a = pelco::encode(1, 0, pelco::kReplyPan, 12345);
   auto bad = pelco::encode(1, 0, pelco::kReplyTilt, 0x01FF);  // data byte FF: a sync inside the frame
   bad[6] ^= 0x10;
@@ -89,7 +89,7 @@ TEST(PelcoD, ParserResynchronisesAndCountsOnce) {
 
 // --- FLIR PTU ---
 
-TEST(FlirPtu, RepliesErrorsAndLimitMessages) {
+TEST(DriversFlirPtu, RepliesErrorsAndLimitMessages) {
   const std::string text =
       "ft *\r\n"                  // echo before ED, then the terse ack
       "* 185.1428\r\n"            // PR
@@ -116,7 +116,7 @@ TEST(FlirPtu, RepliesErrorsAndLimitMessages) {
   EXPECT_FALSE(flir::parse_integer("").has_value());
 }
 
-TEST(FlirPtu, LineWithoutEndIsAFramingError) {
+TEST(DriversFlirPtu, LineWithoutEndIsAFramingError) {
   std::string text = "*" + std::string(200, '1') + "\r\n* 5\r\n";
   flir::ReplyParser p;
   p.push({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
@@ -126,7 +126,7 @@ TEST(FlirPtu, LineWithoutEndIsAFramingError) {
   EXPECT_EQ(p.stats().framing_errors, 1u);
 }
 
-TEST(FlirPtu, CommandWords) {
+TEST(DriversFlirPtu, CommandWords) {
   flir::CommandParser p;
   const std::string text = "ft ed PP-1200 tp";
   p.push({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
@@ -142,12 +142,12 @@ TEST(FlirPtu, CommandWords) {
 
 // --- streaming protocol ---
 
-TEST(Stream, CrcIsCcittFalse) {
+TEST(DriversStream, CrcIsCcittFalse) {
   const std::string check = "123456789";
   EXPECT_EQ(stream::crc16({reinterpret_cast<const std::uint8_t*>(check.data()), check.size()}), 0x29B1);
 }
 
-TEST(Stream, SampleFrameLayout) {
+TEST(DriversStream, SampleFrameLayout) {
   stream::SampleMsg m{0x01020304, 0x1122334455667788ull, 0x80000000u, -0x20000000, 0x8001};
   const Bytes f = stream::encode(m);
   ASSERT_EQ(f.size(), stream::kSampleFrameSize);
@@ -159,7 +159,7 @@ TEST(Stream, SampleFrameLayout) {
   EXPECT_DOUBLE_EQ(stream::elevation_to_deg(m.elevation), -45.0);
 }
 
-TEST(Stream, AnglesAreFinerThanOneHundredthArcsecond) {
+TEST(DriversStream, AnglesAreFinerThanOneHundredthArcsecond) {
   for (double deg : {0.0, 0.000001, 12.3456789, 179.999999, 359.9999999, -0.5, -179.25}) {
     const double az = stream::azimuth_to_deg(stream::azimuth_from_deg(deg));
     EXPECT_LT(std::abs(std::remainder(az - deg, 360.0)) * 3600.0, 0.001) << deg;
@@ -168,7 +168,7 @@ TEST(Stream, AnglesAreFinerThanOneHundredthArcsecond) {
   }
 }
 
-TEST(Stream, ParserRejectsBadCrcBadLengthAndUnknownType) {
+TEST(DriversStream, ParserRejectsBadCrcBadLengthAndUnknownType) {
   stream::SampleMsg m{7, 1000, 1, 2, 0};
   Bytes good = stream::encode(m);
   Bytes bad_crc = good;
@@ -189,7 +189,7 @@ TEST(Stream, ParserRejectsBadCrcBadLengthAndUnknownType) {
   EXPECT_EQ(p.stats().bytes_skipped, 3u + 3 * 29u);
 }
 
-TEST(Stream, CommandsRoundTrip) {
+TEST(DriversStream, CommandsRoundTrip) {
   stream::Parser p;
   p.push(stream::encode(stream::MoveMsg{stream::azimuth_from_deg(90.0), stream::elevation_from_deg(-10.0)}));
   p.push(stream::encode(stream::StopMsg{}));
@@ -202,7 +202,7 @@ TEST(Stream, CommandsRoundTrip) {
 }
 
 // Throughput at 1000 samples/s: 29 bytes of 10 bits each, 290 kbit/s of a 921.6 kbit/s line.
-TEST(Stream, ThousandSamplesPerSecondFitAt921600) {
+TEST(DriversStream, ThousandSamplesPerSecondFitAt921600) {
   SerialConfig s;
   s.baud = 921600;
   const auto frame_time = s.character_time() * static_cast<int>(stream::kSampleFrameSize);
@@ -211,7 +211,7 @@ TEST(Stream, ThousandSamplesPerSecondFitAt921600) {
 
 // --- config ---
 
-TEST(Config, ValidateNamesTheField) {
+TEST(DriversConfig, ValidateNamesTheField) {
   DriverConfig c;
   c.serial.device_path = "/dev/serial/by-id/usb-FTDI_FT232R-if00-port0";
   EXPECT_FALSE(c.validate().has_value());
@@ -244,7 +244,7 @@ TEST(Config, ValidateNamesTheField) {
   EXPECT_FALSE(protocol_from_string("nmea").has_value());
 }
 
-TEST(Config, CharacterTime) {
+TEST(DriversConfig, CharacterTime) {
   SerialConfig s;
   s.baud = 2400;
   EXPECT_EQ(s.character_time(), std::chrono::nanoseconds(4166667));  // 10 bits

@@ -14,6 +14,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <ostream>
+
 #include "rig.hpp"
 
 namespace fieldtrack::drivers::test {
@@ -122,6 +124,8 @@ struct ReplayCase {
   const char* name;
   Protocol protocol;
 };
+void PrintTo(const ReplayCase& c, std::ostream* os) { *os << c.name; }
+
 
 class Replay : public ::testing::TestWithParam<ReplayCase> {};
 
@@ -190,7 +194,7 @@ TEST_P(Replay, DecodesToGolden) {
   EXPECT_EQ(counters_line(counters), golden.back());
 }
 
-INSTANTIATE_TEST_SUITE_P(Protocols, Replay,
+INSTANTIATE_TEST_SUITE_P(Drivers, Replay,
                          ::testing::Values(ReplayCase{"pelco_d", Protocol::kPelcoD},
                                            ReplayCase{"flir_ptu", Protocol::kFlirPtu},
                                            ReplayCase{"stream", Protocol::kStream}),
