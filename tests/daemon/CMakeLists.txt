@@ -1,3 +1,5 @@
 fieldtrack_add_test_suite(test_daemon
-  SOURCES test_solve_json.cpp test_calibration_store.cpp
+  SOURCES test_solve_json.cpp test_calibration_store.cpp test_control_server.cpp
   LIBS fieldtrack::daemon nlohmann_json::nlohmann_json)
+# The UDP data path's tests drive its internal classes (daemon/src).
+target_include_directories(test_daemon PRIVATE ${PROJECT_SOURCE_DIR}/daemon/src)
