@@ -3,11 +3,21 @@
 add_library(fieldtrack_daemon
   src/calibration_record.cpp
   src/calibration_store.cpp
-  src/control_protocol.cpp
-  src/control_server.cpp
   src/json_fields.cpp
+  src/flat_object_reader.cpp
+  src/message_decode.cpp
+  src/message_encode.cpp
+  src/peer.cpp
+  src/pose_receiver.cpp
+  src/siphash.cpp
+  src/subscriptions.cpp
+  src/track_publisher.cpp
+  src/udp_config.cpp
+  src/watch_cookie.cpp
   src/solve_json.cpp)
 add_library(fieldtrack::daemon ALIAS fieldtrack_daemon)
 target_include_directories(fieldtrack_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fieldtrack_daemon PUBLIC fieldtrack::calib PRIVATE nlohmann_json::nlohmann_json)
+# The UDP data path (pose_receiver, track_publisher): Asio stays out of the public headers.
+target_link_libraries(fieldtrack_daemon PRIVATE Boost::headers Threads::Threads)
 fieldtrack_target_defaults(fieldtrack_daemon)
