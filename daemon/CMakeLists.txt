@@ -3,6 +3,8 @@
 add_library(fieldtrack_daemon
   src/calibration_record.cpp
   src/calibration_store.cpp
+  src/control_protocol.cpp
+  src/control_server.cpp
   src/json_fields.cpp
   src/flat_object_reader.cpp
   src/message_decode.cpp
