@@ -68,8 +68,8 @@ void BM_RankNextSighting(benchmark::State& state) {
   std::vector<calib::PlannedPoint> plan;
   for (int i = 0; i < 12; ++i) plan.push_back({{0.0, -60.0 + 10.0 * i, 0.0}, i % 4 == 0 ? 1 : 0});
   for (auto _ : state) {
-    benchmark::DoNotOptimize(
-        calib::rank_next_sighting(runway_station(), calib::Model::level, plan, transforms::arcsec_to_rad(20.0)));
+    benchmark::DoNotOptimize(calib::rank_next_sighting(runway_station(), calib::Model::level, plan,
+                                                       transforms::arcsec_to_rad(20.0)));
   }
 }
 BENCHMARK(BM_RankNextSighting)->Unit(benchmark::kMicrosecond);

@@ -103,34 +103,40 @@ std::string describe_closed_form_failure(const ClosedFormCandidates& candidates,
   const auto n2 = static_cast<int>(second_name.size());
   switch (candidates.failure) {
     case ClosedFormFailure::coincident:
-      return format("calib: points %.*s and %.*s are %.4f m apart horizontally: the closed form needs two "
-                    "distinct marks", n1, first_name.data(), n2, second_name.data(),
-                    (second.point_m.head<2>() - first.point_m.head<2>()).norm());
+      return format(
+          "calib: points %.*s and %.*s are %.4f m apart horizontally: the closed form needs two "
+          "distinct marks",
+          n1, first_name.data(), n2, second_name.data(),
+          (second.point_m.head<2>() - first.point_m.head<2>()).norm());
     case ClosedFormFailure::horizontal_sight: {
       const bool first_flat = !(std::abs(std::tan(first.encoder.elevation_rad)) > kMinTanDepression);
-      return format("calib: the line of sight to %.*s is horizontal (elevation %.6f°): the station's height "
-                    "above it, and with it the range, cannot be determined",
-                    first_flat ? n1 : n2, first_flat ? first_name.data() : second_name.data(),
-                    transforms::rad_to_deg(first_flat ? first.encoder.elevation_rad
-                                                      : second.encoder.elevation_rad));
+      return format(
+          "calib: the line of sight to %.*s is horizontal (elevation %.6f°): the station's height "
+          "above it, and with it the range, cannot be determined",
+          first_flat ? n1 : n2, first_flat ? first_name.data() : second_name.data(),
+          transforms::rad_to_deg(first_flat ? first.encoder.elevation_rad : second.encoder.elevation_rad));
     }
     case ClosedFormFailure::same_direction:
-      return format("calib: points %.*s and %.*s are seen in the same direction (azimuth %.4f°, elevation "
-                    "%.4f°): no station can see two distinct points so",
-                    n1, first_name.data(), n2, second_name.data(),
-                    transforms::rad_to_deg(first.encoder.azimuth_rad),
-                    transforms::rad_to_deg(first.encoder.elevation_rad));
+      return format(
+          "calib: points %.*s and %.*s are seen in the same direction (azimuth %.4f°, elevation "
+          "%.4f°): no station can see two distinct points so",
+          n1, first_name.data(), n2, second_name.data(), transforms::rad_to_deg(first.encoder.azimuth_rad),
+          transforms::rad_to_deg(first.encoder.elevation_rad));
     case ClosedFormFailure::no_station:
-      return format("calib: no station sees %.*s and %.*s under these angles: the points' %.3f m distance "
-                    "does not fit them", n1, first_name.data(), n2, second_name.data(),
-                    (second.point_m.head<2>() - first.point_m.head<2>()).norm());
+      return format(
+          "calib: no station sees %.*s and %.*s under these angles: the points' %.3f m distance "
+          "does not fit them",
+          n1, first_name.data(), n2, second_name.data(),
+          (second.point_m.head<2>() - first.point_m.head<2>()).norm());
     case ClosedFormFailure::none:
       break;
   }
   if (candidates.count == 2) {
-    return format("calib: two station heights (%.3f m and %.3f m) fit the sightings of %.*s and %.*s "
-                  "equally; sight a third point", candidates.station[0].position_m.z(),
-                  candidates.station[1].position_m.z(), n1, first_name.data(), n2, second_name.data());
+    return format(
+        "calib: two station heights (%.3f m and %.3f m) fit the sightings of %.*s and %.*s "
+        "equally; sight a third point",
+        candidates.station[0].position_m.z(), candidates.station[1].position_m.z(), n1, first_name.data(), n2,
+        second_name.data());
   }
   return {};
 }

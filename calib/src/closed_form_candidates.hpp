@@ -12,10 +12,10 @@ namespace fieldtrack::calib::detail {
 
 enum class ClosedFormFailure {
   none,
-  coincident,          ///< the points are less than 1 mm apart horizontally
-  horizontal_sight,    ///< a line of sight is horizontal: its range is unobservable
-  same_direction,      ///< both points seen in the same direction at the same elevation
-  no_station,          ///< no station with positive ranges fits the angles
+  coincident,        ///< the points are less than 1 mm apart horizontally
+  horizontal_sight,  ///< a line of sight is horizontal: its range is unobservable
+  same_direction,    ///< both points seen in the same direction at the same elevation
+  no_station,        ///< no station with positive ranges fits the angles
 };
 
 struct ClosedFormCandidates {

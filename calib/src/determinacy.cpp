@@ -11,7 +11,9 @@
 namespace fieldtrack::calib::detail {
 namespace {
 
-bool is_angle(int param) { return param >= kHeading; }
+bool is_angle(int param) {
+  return param >= kHeading;
+}
 
 double sigma_limit(int param, double max_range_m) {
   if (param == kHeading) return kMaxHeadingSigmaRad;
@@ -66,8 +68,8 @@ Determinacy analyse_normal(const NormalMatrix& normal, double sigma_rad, double 
 }
 
 const char* param_name(int param) {
-  static constexpr const char* kNames[kTiltParams] = {"x", "y", "z", "heading", "tilt_x", "tilt_y",
-                                                      "elevation_index"};
+  static constexpr const char* kNames[kTiltParams] = {
+      "x", "y", "z", "heading", "tilt_x", "tilt_y", "elevation_index"};
   return param >= 0 && param < kTiltParams ? kNames[param] : "?";
 }
 

@@ -16,8 +16,8 @@ void add_sightings(NormalMatrix& normal, const transforms::StationPose& station,
                    const Eigen::Vector3d& point_m, int count) {
   const PredictedAngles predicted = predict_angles(station, model, point_m);
   if (!predicted.valid || count <= 0) return;
-  normal.noalias() += static_cast<double>(count) * predicted.J_angles_state.transpose() *
-                      predicted.J_angles_state;
+  normal.noalias() +=
+      static_cast<double>(count) * predicted.J_angles_state.transpose() * predicted.J_angles_state;
 }
 
 double max_sighted_range_m(const transforms::StationPose& station, std::span<const PlannedPoint> plan) {
@@ -29,7 +29,8 @@ double max_sighted_range_m(const transforms::StationPose& station, std::span<con
 }
 
 // Fills the figures of a determined covariance.
-void derive_figures(Prediction& out, const transforms::StationPose& station, std::span<const PlannedPoint> plan) {
+void derive_figures(Prediction& out, const transforms::StationPose& station,
+                    std::span<const PlannedPoint> plan) {
   const NormalMatrix& c = out.covariance;
   out.heading_sigma_rad = std::sqrt(c(kHeading, kHeading));
   out.relative_distance_sigma = 0.0;
@@ -69,7 +70,8 @@ Result<Prediction> predict(const transforms::StationPose& station, Model model,
   }
   const detail::Determinacy determinacy =
       detail::analyse_normal(normal, sigma_rad, max_sighted_range_m(station, plan));
-  if (!determinacy.determined) return Error{ErrorCode::degenerate, detail::describe_undetermined(determinacy)};
+  if (!determinacy.determined)
+    return Error{ErrorCode::degenerate, detail::describe_undetermined(determinacy)};
 
   Prediction out;
   out.covariance = determinacy.covariance;

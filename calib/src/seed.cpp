@@ -28,7 +28,7 @@ struct LevelPredictor {
 
 struct Consensus {
   double cost = std::numeric_limits<double>::infinity();  ///< Σ min(r, gate)² over all sightings
-  bool all_inside = false;                                 ///< no sighting beyond the gate
+  bool all_inside = false;                                ///< no sighting beyond the gate
 };
 
 Consensus consensus(const PreparedProblem& prepared, const StateVector& state, double gate_rad) {
@@ -104,11 +104,13 @@ Result<StateVector> seed_state(const Problem& problem, const PreparedProblem& pr
     if (agreed) break;  // every sighting agrees with this pair: no other pair can do better by the gate
   }
   if (std::isfinite(best_cost)) return best_seed;
-  return Error{ErrorCode::degenerate,
-               first_failure.empty() ? std::string("calib: no pair of points gives a start station") : first_failure};
+  return Error{ErrorCode::degenerate, first_failure.empty()
+                                          ? std::string("calib: no pair of points gives a start station")
+                                          : first_failure};
 }
 
-std::vector<int> within_gross_gate(const PreparedProblem& prepared, const StateVector& state, double sigma_rad) {
+std::vector<int> within_gross_gate(const PreparedProblem& prepared, const StateVector& state,
+                                   double sigma_rad) {
   const LevelPredictor predictor(state);
   const double gate = gross_gate_rad(sigma_rad);
   std::vector<int> out;

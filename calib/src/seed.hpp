@@ -17,7 +17,9 @@ namespace fieldtrack::calib::detail {
 inline constexpr int kSeedPairs = 8;
 /// A sighting farther than this from the seed's prediction is left out of the first fit; it returns if
 /// its standardised prediction error at that fit is within the snooping threshold.
-inline double gross_gate_rad(double sigma_rad) { return std::max(1.0 * transforms::kRadPerDeg, 50.0 * sigma_rad); }
+inline double gross_gate_rad(double sigma_rad) {
+  return std::max(1.0 * transforms::kRadPerDeg, 50.0 * sigma_rad);
+}
 
 /// \brief The seed: pairs scored by |sin φ|·min(|β1|, |β2|) (a small floor keeps in-line pairs ranked by
 /// elevation); of the first kSeedPairs whose closed form succeeds, the candidate station with the least
@@ -27,6 +29,7 @@ inline double gross_gate_rad(double sigma_rad) { return std::max(1.0 * transform
 Result<StateVector> seed_state(const Problem& problem, const PreparedProblem& prepared);
 
 /// \brief Indices of the sightings whose residual at \p state (level model) is within the gross gate.
-std::vector<int> within_gross_gate(const PreparedProblem& prepared, const StateVector& state, double sigma_rad);
+std::vector<int> within_gross_gate(const PreparedProblem& prepared, const StateVector& state,
+                                   double sigma_rad);
 
 }  // namespace fieldtrack::calib::detail

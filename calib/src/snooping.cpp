@@ -76,7 +76,8 @@ OutsideTest standardised_prediction_error(Model model, const PointSighting& sigh
   const double residual[2] = {r.azimuth_rad, r.elevation_rad};
   for (int c = 0; c < 2; ++c) {
     const auto row = predicted.J_angles_state.row(c);
-    const double w = residual[c] / (sigma_rad * std::sqrt(1.0 + (row * normal_inverse * row.transpose())(0, 0)));
+    const double w =
+        residual[c] / (sigma_rad * std::sqrt(1.0 + (row * normal_inverse * row.transpose())(0, 0)));
     if (c == 0 || std::abs(w) > std::abs(out.w)) out = {w, c};
   }
   return out;

@@ -4,11 +4,10 @@
 #include "fieldtrack/calib/solve.hpp"
 
 #include <algorithm>
-#include <iterator>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <numeric>
-#include <optional>
 #include <span>
 
 #include "closed_form_candidates.hpp"
@@ -28,7 +27,9 @@ using detail::Determinacy;
 using detail::Fit;
 using detail::PreparedProblem;
 
-Error degenerate(std::string reason) { return {ErrorCode::degenerate, std::move(reason)}; }
+Error degenerate(std::string reason) {
+  return {ErrorCode::degenerate, std::move(reason)};
+}
 
 double max_horizontal_range_m(const PreparedProblem& prepared, const StateVector& state) {
   double out = 0.0;
@@ -88,9 +89,8 @@ Result<Solution> solve_closed_form(const Problem& problem, const PreparedProblem
   const PointSighting& second = prepared.sightings[1];
   const detail::ClosedFormCandidates candidates = detail::closed_form_candidates(first, second);
   if (candidates.count != 1) {
-    return degenerate(detail::describe_closed_form_failure(candidates, first, second,
-                                                           problem.sightings[0].point_id,
-                                                           problem.sightings[1].point_id));
+    return degenerate(detail::describe_closed_form_failure(
+        candidates, first, second, problem.sightings[0].point_id, problem.sightings[1].point_id));
   }
   const StateVector state = to_state(candidates.station[0], Model::level);
   const detail::Linearization at = detail::linearize(Model::level, prepared.sightings, kept, state);
@@ -119,35 +119,55 @@ std::string sighting_name(const Problem& problem, int i) {
   return detail::format("sightings[%d] (%s)", i, problem.sightings[static_cast<size_t>(i)].point_id.c_str());
 }
 
+// A blunder the geometry cannot place is reported with the solution while it is within this many σ; beyond
+// it, no station fits the data and the solution it would report means nothing.
+constexpr double kUnresolvedGrossW = 50.0;
+
 // geometry.md, Baarda's data snooping: flag the largest |w| > 3, refit without it, repeat while
-// redundancy remains and enough distinct points stay. Returns the warnings it has to give.
-std::vector<std::string> snoop(const Problem& problem, const PreparedProblem& prepared, std::vector<int>& kept,
-                               Fit& fit) {
+// redundancy remains and enough distinct points stay. Returns the warnings it has to give, or a refusal
+// when a gross disagreement cannot be resolved.
+Result<std::vector<std::string>> snoop(const Problem& problem, const PreparedProblem& prepared,
+                                       std::vector<int>& kept, Fit& fit) {
   std::vector<std::string> warnings;
   const int params = parameter_count(problem.model);
   const int min_points = problem.model == Model::tilt ? 4 : 2;
   while (2 * static_cast<int>(kept.size()) > params) {
-    const detail::Snoop worst =
-        detail::largest_standardised_residual(problem.model, prepared.sightings, kept, fit, problem.sigma_rad);
+    const detail::Snoop worst = detail::largest_standardised_residual(problem.model, prepared.sightings, kept,
+                                                                      fit, problem.sigma_rad);
     if (!worst.found || !(std::abs(worst.w) > detail::kSnoopingThreshold)) break;
     const int sighting = kept[static_cast<size_t>(worst.kept_index)];
     const char* component = worst.component == 0 ? "azimuth" : "elevation";
+    const bool gross = std::abs(worst.w) > kUnresolvedGrossW;
     if (worst.twin >= 0) {
+      const std::string names = sighting_name(problem, sighting) + " and " +
+                                sighting_name(problem, kept[static_cast<size_t>(worst.twin)]);
+      if (gross) {
+        return degenerate(
+            detail::format("calib: %s disagree far beyond the noise (|w| %.0f on %s) and the "
+                           "geometry cannot tell which is wrong; sight more points",
+                           names.c_str(), std::abs(worst.w), component));
+      }
       warnings.push_back(detail::format(
-          "%s and %s disagree (|w| %.1f > 3 on %s) but the geometry cannot tell which is wrong; both kept",
-          sighting_name(problem, sighting).c_str(),
-          sighting_name(problem, kept[static_cast<size_t>(worst.twin)]).c_str(), std::abs(worst.w), component));
+          "%s disagree (|w| %.1f > 3 on %s) but the geometry cannot tell which is wrong; both kept",
+          names.c_str(), std::abs(worst.w), component));
       break;
     }
     if (distinct_points_without(prepared, kept, worst.kept_index) < min_points) {
+      if (gross) {
+        return degenerate(detail::format(
+            "calib: %s disagrees far beyond the noise (|w| %.0f on %s) but "
+            "leaving it out would leave fewer than %d distinct points",
+            sighting_name(problem, sighting).c_str(), std::abs(worst.w), component, min_points));
+      }
       warnings.push_back(detail::format(
           "%s looks wrong (|w| %.1f > 3 on %s) but leaving it out would leave fewer than %d distinct "
-          "points; kept", sighting_name(problem, sighting).c_str(), std::abs(worst.w), component, min_points));
+          "points; kept",
+          sighting_name(problem, sighting).c_str(), std::abs(worst.w), component, min_points));
       break;
     }
-    warnings.push_back(detail::format("%s flagged as an outlier (|w| %.1f > 3 on %s) and left out of the "
-                                      "solution", sighting_name(problem, sighting).c_str(),
-                                      std::abs(worst.w), component));
+    warnings.push_back(
+        detail::format("%s flagged as an outlier (|w| %.1f > 3 on %s) and left out of the solution",
+                       sighting_name(problem, sighting).c_str(), std::abs(worst.w), component));
     kept.erase(kept.begin() + worst.kept_index);
     const int iterations = fit.iterations;
     fit = detail::fit_least_squares(problem.model, prepared.sightings, kept, fit.state);
@@ -180,8 +200,11 @@ Fit first_fit(const Problem& problem, const PreparedProblem& prepared, const Sta
               std::vector<int>& kept, std::vector<std::string>& warnings) {
   const int min_points = problem.model == Model::tilt ? 4 : 2;
   std::vector<int> inside = detail::within_gross_gate(prepared, seed, problem.sigma_rad);
+  // The screen needs a consensus that is itself checked: more observations inside than parameters.
+  // Otherwise (say three points, one far off) every pair is an equally good story and the plain fit
+  // with snooping is the honest answer.
   if (inside.size() == kept.size() || distinct_points(prepared, inside) < min_points ||
-      2 * static_cast<int>(inside.size()) < parameter_count(problem.model)) {
+      2 * static_cast<int>(inside.size()) <= parameter_count(problem.model)) {
     return fit_model(problem, prepared, kept, seed);
   }
   Fit fit = fit_model(problem, prepared, inside, seed);
@@ -194,9 +217,10 @@ Fit first_fit(const Problem& problem, const PreparedProblem& prepared, const Sta
     if (std::abs(test.w) <= detail::kSnoopingThreshold) {
       readmitted.push_back(i);
     } else {
-      warnings.push_back(detail::format(
-          "%s flagged as an outlier (|w| %.1f > 3 on %s) and left out of the solution",
-          sighting_name(problem, i).c_str(), std::abs(test.w), test.component == 0 ? "azimuth" : "elevation"));
+      warnings.push_back(
+          detail::format("%s flagged as an outlier (|w| %.1f > 3 on %s) and left out of the solution",
+                         sighting_name(problem, i).c_str(), std::abs(test.w),
+                         test.component == 0 ? "azimuth" : "elevation"));
     }
   }
   kept = inside;
@@ -217,23 +241,26 @@ Result<Solution> solve_least_squares(const Problem& problem, const PreparedProbl
   std::iota(kept.begin(), kept.end(), 0);
   std::vector<std::string> snooping_warnings;
   Fit fit = first_fit(problem, prepared, seed.value(), kept, snooping_warnings);
-  const auto check = [&]() -> std::optional<Error> {
-    const Determinacy d = detail::analyse_normal(fit.normal, problem.sigma_rad,
-                                                 max_horizontal_range_m(prepared, fit.state));
+  const auto check = [&]() -> Result<Determinacy> {
+    Determinacy d =
+        detail::analyse_normal(fit.normal, problem.sigma_rad, max_horizontal_range_m(prepared, fit.state));
     if (!d.determined) return degenerate(detail::describe_undetermined(d));
     if (!fit.converged) {
-      return degenerate(detail::format("calib: least squares did not converge in %d iterations", fit.iterations));
+      return degenerate(
+          detail::format("calib: least squares did not converge in %d iterations; some "
+                         "sightings disagree grossly (a wrong mark?)",
+                         fit.iterations));
     }
-    return std::nullopt;
+    return d;
   };
-  if (auto error = check()) return *error;
-  std::vector<std::string> more = snoop(problem, prepared, kept, fit);
-  snooping_warnings.insert(snooping_warnings.end(), more.begin(), more.end());
-  if (auto error = check()) return *error;
-  const Determinacy determinacy = detail::analyse_normal(fit.normal, problem.sigma_rad,
-                                                         max_horizontal_range_m(prepared, fit.state));
-  return make_solution(problem, prepared, fit.state, determinacy, kept, Method::least_squares, fit.iterations,
-                       std::move(snooping_warnings));
+  if (Result<Determinacy> first = check(); !first) return first.error();
+  Result<std::vector<std::string>> more = snoop(problem, prepared, kept, fit);
+  if (!more) return more.error();
+  snooping_warnings.insert(snooping_warnings.end(), more.value().begin(), more.value().end());
+  Result<Determinacy> determinacy = check();
+  if (!determinacy) return determinacy.error();
+  return make_solution(problem, prepared, fit.state, determinacy.value(), kept, Method::least_squares,
+                       fit.iterations, std::move(snooping_warnings));
 }
 
 }  // namespace

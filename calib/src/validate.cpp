@@ -15,8 +15,12 @@ namespace {
 
 using transforms::rad_to_deg;
 
-Error bad_input(std::string reason) { return {ErrorCode::bad_input, std::move(reason)}; }
-Error degenerate(std::string reason) { return {ErrorCode::degenerate, std::move(reason)}; }
+Error bad_input(std::string reason) {
+  return {ErrorCode::bad_input, std::move(reason)};
+}
+Error degenerate(std::string reason) {
+  return {ErrorCode::degenerate, std::move(reason)};
+}
 
 std::optional<Error> check_control_points(const Problem& problem,
                                           std::unordered_map<std::string_view, int>& index_of_id) {
@@ -26,8 +30,8 @@ std::optional<Error> check_control_points(const Problem& problem,
     if (point.id.empty()) return bad_input(format("control_points[%zu].id: must not be empty", i));
     for (int k = 0; k < 3; ++k) {
       if (!std::isfinite(point.position_m(k))) {
-        return bad_input(format("control_points[%zu].%s: must be finite, got %g", i, kAxis[k],
-                                point.position_m(k)));
+        return bad_input(
+            format("control_points[%zu].%s: must be finite, got %g", i, kAxis[k], point.position_m(k)));
       }
     }
     const auto [it, inserted] = index_of_id.emplace(point.id, static_cast<int>(i));
@@ -41,7 +45,8 @@ std::optional<Error> check_control_points(const Problem& problem,
 
 std::optional<Error> check_sighting(const Sighting& sighting, size_t i) {
   const double az = sighting.encoder.azimuth_rad, el = sighting.encoder.elevation_rad;
-  if (!std::isfinite(az)) return bad_input(format("sightings[%zu].azimuth_deg: must be finite, got %g", i, az));
+  if (!std::isfinite(az))
+    return bad_input(format("sightings[%zu].azimuth_deg: must be finite, got %g", i, az));
   if (!std::isfinite(el)) {
     return bad_input(format("sightings[%zu].elevation_deg: must be finite, got %g", i, el));
   }
@@ -81,9 +86,11 @@ std::optional<Error> check_geometry(const Problem& problem, const PreparedProble
     max_abs_elevation = std::max(max_abs_elevation, std::abs(s.encoder.elevation_rad));
   }
   if (max_abs_elevation <= 3.0 * problem.sigma_rad) {
-    return degenerate(format("calib: every line of sight is within 3σ of horizontal (largest |elevation| "
-                             "%.4f°): the station's height above the points, and with it every horizontal "
-                             "range, cannot be determined", rad_to_deg(max_abs_elevation)));
+    return degenerate(
+        format("calib: every line of sight is within 3σ of horizontal (largest |elevation| "
+               "%.4f°): the station's height above the points, and with it every horizontal "
+               "range, cannot be determined",
+               rad_to_deg(max_abs_elevation)));
   }
   for (size_t i = 0; i < points.size(); ++i) {
     const ControlPoint& a = problem.control_points[static_cast<size_t>(points[i].control_index)];
@@ -91,8 +98,10 @@ std::optional<Error> check_geometry(const Problem& problem, const PreparedProble
       const ControlPoint& b = problem.control_points[static_cast<size_t>(points[j].control_index)];
       const double distance = (a.position_m - b.position_m).norm();
       if (distance < kCoincidentPointsM) {
-        return degenerate(format("calib: points %s and %s are %.4f m apart: coincident marks cannot be told "
-                                 "apart", a.id.c_str(), b.id.c_str(), distance));
+        return degenerate(
+            format("calib: points %s and %s are %.4f m apart: coincident marks cannot be told "
+                   "apart",
+                   a.id.c_str(), b.id.c_str(), distance));
       }
       const bool same_height = std::abs(a.position_m.z() - b.position_m.z()) < kCoincidentPointsM;
       const bool same_direction =
@@ -102,11 +111,12 @@ std::optional<Error> check_geometry(const Problem& problem, const PreparedProble
       // With a third point the station is fixed without this pair, and one of its sightings is a
       // blunder (typically the other mark sighted) for data snooping to find; with two there is none.
       if (same_height && same_direction && distinct == 2) {
-        return degenerate(format("calib: points %s and %s are seen in the same direction (azimuth %.4f°, "
-                                 "elevation %.4f°) though they are %.3f m apart at the same height: no "
-                                 "station can see them so", a.id.c_str(), b.id.c_str(),
-                                 rad_to_deg(points[i].mean.azimuth_rad),
-                                 rad_to_deg(points[i].mean.elevation_rad), distance));
+        return degenerate(
+            format("calib: points %s and %s are seen in the same direction (azimuth %.4f°, "
+                   "elevation %.4f°) though they are %.3f m apart at the same height: no "
+                   "station can see them so",
+                   a.id.c_str(), b.id.c_str(), rad_to_deg(points[i].mean.azimuth_rad),
+                   rad_to_deg(points[i].mean.elevation_rad), distance));
       }
     }
   }
@@ -117,8 +127,8 @@ std::optional<Error> check_geometry(const Problem& problem, const PreparedProble
 
 Result<PreparedProblem> prepare(const Problem& problem) {
   if (!(problem.sigma_rad > 0.0) || !std::isfinite(problem.sigma_rad)) {
-    return bad_input(format("sigma_arcsec: must be finite and > 0, got %g",
-                            transforms::rad_to_arcsec(problem.sigma_rad)));
+    return bad_input(
+        format("sigma_arcsec: must be finite and > 0, got %g", transforms::rad_to_arcsec(problem.sigma_rad)));
   }
   if (problem.model != Model::level && problem.model != Model::tilt) {
     return bad_input(format("model: unknown model %d", static_cast<int>(problem.model)));

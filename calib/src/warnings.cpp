@@ -16,8 +16,8 @@ double max_abs_sin_between_points(const PreparedProblem& prepared) {
   double out = 0.0;
   for (size_t i = 0; i < prepared.points.size(); ++i) {
     for (size_t j = i + 1; j < prepared.points.size(); ++j) {
-      out = std::max(out, std::abs(std::sin(prepared.points[i].mean.azimuth_rad -
-                                            prepared.points[j].mean.azimuth_rad)));
+      out = std::max(
+          out, std::abs(std::sin(prepared.points[i].mean.azimuth_rad - prepared.points[j].mean.azimuth_rad)));
     }
   }
   return out;
@@ -52,10 +52,10 @@ std::vector<std::string> geometry_warnings(const Problem& problem, const Prepare
     out.push_back(format("azimuth spread %.1f° is outside the recommended 40°–80°", rad_to_deg(spread)));
   }
   if (max_abs_sin_between_points(prepared) < std::sin(kInLineRad)) {
-    out.push_back(format("points in line with the station (azimuths within 10° of one line): the position "
-                         "along it comes from the elevations alone; weakest: %s, predicted 1σ %s",
-                         param_name(at_solution.param),
-                         describe_sigma(at_solution.param, at_solution.param_sigma).c_str()));
+    out.push_back(format(
+        "points in line with the station (azimuths within 10° of one line): the position "
+        "along it comes from the elevations alone; weakest: %s, predicted 1σ %s",
+        param_name(at_solution.param), describe_sigma(at_solution.param, at_solution.param_sigma).c_str()));
   }
   if (kept_observations <= parameter_count(problem.model)) {
     out.emplace_back("no redundancy: a wrong sighting cannot be detected");

@@ -19,13 +19,15 @@ inline transforms::StationPose level_station(Eigen::Vector3d position_m, double 
   return s;
 }
 
-inline std::string point_name(size_t i) { return "P" + std::to_string(i + 1); }
+inline std::string point_name(size_t i) {
+  return "P" + std::to_string(i + 1);
+}
 
 /// \brief Control points P1..Pn at \p points, each sighted \p repeats times from \p station, with
 /// Gaussian noise of \p noise_rad (0: exact) on both axes.
-inline Problem make_problem(const transforms::StationPose& station, const std::vector<Eigen::Vector3d>& points,
-                            double noise_rad = 0.0, std::mt19937_64* rng = nullptr, int repeats = 1,
-                            Model model = Model::level) {
+inline Problem make_problem(const transforms::StationPose& station,
+                            const std::vector<Eigen::Vector3d>& points, double noise_rad = 0.0,
+                            std::mt19937_64* rng = nullptr, int repeats = 1, Model model = Model::level) {
   Problem problem;
   problem.model = model;
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -44,7 +46,9 @@ inline Problem make_problem(const transforms::StationPose& station, const std::v
 }
 
 /// geometry.md, "Accuracy facts": a station 66 m from the centerline and 4.5 m above it.
-inline transforms::StationPose runway_station() { return level_station({-66.0, 3.0, 4.5}, -84.0); }
+inline transforms::StationPose runway_station() {
+  return level_station({-66.0, 3.0, 4.5}, -84.0);
+}
 
 /// Control points on the centerline at the given distances (metres along +Y).
 inline std::vector<Eigen::Vector3d> centerline_points(std::initializer_list<double> y_m) {

@@ -31,7 +31,8 @@ Draw random_draw(std::mt19937_64& rng) {
       heading(-180.0, 180.0), off_axis(-5.0, 5.0), z(-0.2, 0.2), sign(-1.0, 1.0);
   for (;;) {
     Draw d;
-    d.station = synthetic::level_station({std::copysign(side(rng), sign(rng)), along(rng), height(rng)}, heading(rng));
+    d.station = synthetic::level_station({std::copysign(side(rng), sign(rng)), along(rng), height(rng)},
+                                         heading(rng));
     d.b = {off_axis(rng), along(rng), z(rng)};
     d.c = {off_axis(rng), along(rng), z(rng)};
     const double L = (d.c - d.b).head<2>().norm();
@@ -59,7 +60,8 @@ TEST(ClosedForm, EqualHeightsReduceToTheSeedFormula) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> along(-100.0, 100.0), heading(-180.0, 180.0), height(2.0, 10.0);
   for (int trial = 0; trial < 200; ++trial) {
-    const transforms::StationPose station = synthetic::level_station({-66.0, along(rng), height(rng)}, heading(rng));
+    const transforms::StationPose station =
+        synthetic::level_station({-66.0, along(rng), height(rng)}, heading(rng));
     const Eigen::Vector3d b(0.0, along(rng), 0.0), c(0.0, along(rng), 0.0);
     if (std::abs(b.y() - c.y()) < 10.0) continue;
     const PointSighting sb = sighted(station, b), sc = sighted(station, c);
@@ -85,14 +87,42 @@ struct HandCase {
 TEST(ClosedForm, HandWorkedStations) {
   const double el = -transforms::rad_to_deg(std::atan(0.5));  // 5 m down over 10 m
   const HandCase cases[] = {
-      {"station at (10,0,5), heading 0: B straight ahead, C 90 deg to the left", {10, 10, 0}, {0, 0, 0},
-       0, el, 90, el, {10, 0, 5}, 0},
-      {"the same station turned to heading 90: B now at the right", {10, 10, 0}, {0, 0, 0}, -90, el, 0, el,
-       {10, 0, 5}, 90},
-      {"station at (-10,0,5), heading 0: B straight ahead, C 90 deg to the right", {-10, 10, 0},
-       {0, 0, 0}, 0, el, -90, el, {-10, 0, 5}, 0},
-      {"heights differ: B 5 m below the station at 10 m, C 2 m below at 4 m", {0, 10, 0}, {-4, 0, 3}, 0, el,
-       90, el, {0, 0, 5}, 0},
+      {"station at (10,0,5), heading 0: B straight ahead, C 90 deg to the left",
+       {10, 10, 0},
+       {0, 0, 0},
+       0,
+       el,
+       90,
+       el,
+       {10, 0, 5},
+       0},
+      {"the same station turned to heading 90: B now at the right",
+       {10, 10, 0},
+       {0, 0, 0},
+       -90,
+       el,
+       0,
+       el,
+       {10, 0, 5},
+       90},
+      {"station at (-10,0,5), heading 0: B straight ahead, C 90 deg to the right",
+       {-10, 10, 0},
+       {0, 0, 0},
+       0,
+       el,
+       -90,
+       el,
+       {-10, 0, 5},
+       0},
+      {"heights differ: B 5 m below the station at 10 m, C 2 m below at 4 m",
+       {0, 10, 0},
+       {-4, 0, 3},
+       0,
+       el,
+       90,
+       el,
+       {0, 0, 5},
+       0},
   };
   for (const HandCase& h : cases) {
     const Result<transforms::StationPose> got =
@@ -100,8 +130,9 @@ TEST(ClosedForm, HandWorkedStations) {
                     {h.c, {deg_to_rad(h.az_c_deg), deg_to_rad(h.el_c_deg)}});
     ASSERT_TRUE(got.ok()) << h.name << ": " << got.error().reason;
     EXPECT_NEAR((got.value().position_m - h.station).norm(), 0.0, 1e-12) << h.name;
-    EXPECT_NEAR(transforms::rad_to_deg(transforms::wrap_pi(got.value().heading_rad - deg_to_rad(h.heading_deg))),
-                0.0, 1e-12)
+    EXPECT_NEAR(
+        transforms::rad_to_deg(transforms::wrap_pi(got.value().heading_rad - deg_to_rad(h.heading_deg))), 0.0,
+        1e-12)
         << h.name;
   }
 }
@@ -136,7 +167,9 @@ TEST(ClosedForm, RefusesDegenerateGeometryWithItsReason) {
       {"coincident marks", b, {{0.0, 10.0005, 3.0}, b.encoder}, "apart horizontally"},
       {"horizontal line of sight", b, flat, "is horizontal"},
       {"same direction", b, same_direction, "same direction"},
-      {"angles no station fits", b, {{0, 11, 4}, {b.encoder.azimuth_rad + deg_to_rad(90), deg_to_rad(-5)}},
+      {"angles no station fits",
+       b,
+       {{0, 11, 4}, {b.encoder.azimuth_rad + deg_to_rad(90), deg_to_rad(-5)}},
        "no station sees"},
       {"two heights fit", sighted(high, {0, 10, 9}), sighted(high, {0, 50, 1}), "two station heights"},
   };
@@ -144,7 +177,8 @@ TEST(ClosedForm, RefusesDegenerateGeometryWithItsReason) {
     const Result<transforms::StationPose> got = closed_form(r.first, r.second);
     ASSERT_FALSE(got.ok()) << r.name;
     EXPECT_EQ(got.error().code, ErrorCode::degenerate) << r.name;
-    EXPECT_NE(got.error().reason.find(r.reason_part), std::string::npos) << r.name << ": " << got.error().reason;
+    EXPECT_NE(got.error().reason.find(r.reason_part), std::string::npos)
+        << r.name << ": " << got.error().reason;
   }
 }
 

@@ -27,14 +27,14 @@ std::vector<PlannedPoint> plan_of(const std::vector<Eigen::Vector3d>& points) {
 }
 
 struct Scatter {
-  std::array<double, kTiltParams> rms{};           // observed RMS error per parameter
+  std::array<double, kTiltParams> rms{};            // observed RMS error per parameter
   std::array<double, kTiltParams> mean_reported{};  // mean reported 1σ per parameter
   double max_relative_range_rms = 0.0;              // over the points, RMS of (range error / range)
   int trials = 0;
 };
 
 std::array<double, kTiltParams> parameters(const transforms::StationPose& s) {
-  return {s.position_m.x(), s.position_m.y(), s.position_m.z(), s.heading_rad,
+  return {s.position_m.x(), s.position_m.y(), s.position_m.z(),     s.heading_rad,
           s.tilt_x_rad,     s.tilt_y_rad,     s.elevation_index_rad};
 }
 
@@ -72,13 +72,14 @@ Scatter run_monte_carlo(const transforms::StationPose& truth, const std::vector<
     out.rms[k] = std::sqrt(out.rms[k] / out.trials);
     out.mean_reported[k] /= out.trials;
   }
-  for (const double sq : range_sq) out.max_relative_range_rms = std::max(out.max_relative_range_rms, std::sqrt(sq / out.trials));
+  for (const double sq : range_sq)
+    out.max_relative_range_rms = std::max(out.max_relative_range_rms, std::sqrt(sq / out.trials));
   return out;
 }
 
 void expect_at_the_bound(const Scatter& scatter, const Prediction& bound, int params, const char* name) {
-  static constexpr const char* kNames[kTiltParams] = {"x m", "y m", "z m", "heading \"", "tilt_x \"",
-                                                      "tilt_y \"", "index \""};
+  static constexpr const char* kNames[kTiltParams] = {"x m",       "y m",       "z m",     "heading \"",
+                                                      "tilt_x \"", "tilt_y \"", "index \""};
   const std::array<double, kTiltParams> b = sigmas(bound.sigma);
   std::printf("%s, %d trials: parameter, bound, RMS, mean reported 1σ\n", name, scatter.trials);
   for (int k = 0; k < params; ++k) {
@@ -89,10 +90,11 @@ void expect_at_the_bound(const Scatter& scatter, const Prediction& bound, int pa
   std::printf("  relative distance: bound %.4f%%, RMS %.4f%%\n", 100.0 * bound.relative_distance_sigma,
               100.0 * scatter.max_relative_range_rms);
   for (int k = 0; k < params; ++k) {
-    EXPECT_NEAR(scatter.rms[k] / b[k], 1.0, 0.10) << name << ": parameter " << k << " rms " << scatter.rms[k]
-                                                   << " bound " << b[k];
+    EXPECT_NEAR(scatter.rms[k] / b[k], 1.0, 0.10)
+        << name << ": parameter " << k << " rms " << scatter.rms[k] << " bound " << b[k];
     EXPECT_NEAR(scatter.mean_reported[k] / scatter.rms[k], 1.0, 0.10)
-        << name << ": parameter " << k << " reported " << scatter.mean_reported[k] << " rms " << scatter.rms[k];
+        << name << ": parameter " << k << " reported " << scatter.mean_reported[k] << " rms "
+        << scatter.rms[k];
   }
   EXPECT_NEAR(scatter.max_relative_range_rms / bound.relative_distance_sigma, 1.0, 0.10) << name;
 }
@@ -136,12 +138,13 @@ TEST(MonteCarlo, GeometryMdHeadingFigures) {
   const transforms::StationPose station = synthetic::level_station({-66.0, 0.0, 4.5}, -90.0);
   const Prediction two =
       predict(station, Model::level, plan_of(synthetic::centerline_points({-50, 50})), kSigmaRad).value();
-  const Prediction six = predict(station, Model::level,
-                                 plan_of(synthetic::centerline_points({-50, -30, -10, 10, 30, 50})), kSigmaRad)
-                             .value();
+  const Prediction six =
+      predict(station, Model::level, plan_of(synthetic::centerline_points({-50, -30, -10, 10, 30, 50})),
+              kSigmaRad)
+          .value();
   EXPECT_NEAR(rad_to_arcsec(two.heading_sigma_rad), 340.0, 0.03 * 340.0);  // computed: 344.8"
   EXPECT_NEAR(rad_to_arcsec(six.heading_sigma_rad), 47.0, 0.03 * 47.0);    // computed: 47.6"
-  EXPECT_TRUE(two.meets_heading);  // 0.096° < 0.1°, barely
+  EXPECT_TRUE(two.meets_heading);                                          // 0.096° < 0.1°, barely
   EXPECT_TRUE(six.meets_requirement());
 }
 

@@ -20,7 +20,8 @@ Eigen::MatrixXd numeric_J_angles_state(const StateVector& x, const Eigen::Vector
   const transforms::AzEl at = transforms::observe(to_station(x), point);
   const auto angles = [&](const StateVector& state) {
     const transforms::AzEl a = transforms::observe(to_station(state), point);
-    return Eigen::Vector2d(transforms::wrap_pi(a.azimuth_rad - at.azimuth_rad), a.elevation_rad - at.elevation_rad);
+    return Eigen::Vector2d(transforms::wrap_pi(a.azimuth_rad - at.azimuth_rad),
+                           a.elevation_rad - at.elevation_rad);
   };
   return test::numeric_jacobian(angles, x, 1e-6);
 }
@@ -78,7 +79,9 @@ TEST_P(JacobianTest, AnglesEqualObserve) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothModels, JacobianTest, ::testing::Values(Model::level, Model::tilt),
-                         [](const auto& param_info) { return param_info.param == Model::level ? "level" : "tilt"; });
+                         [](const auto& param_info) {
+                           return param_info.param == Model::level ? "level" : "tilt";
+                         });
 
 TEST(Jacobian, HandWorkedLevelCase) {
   // Station 10 m up at the origin, heading 0, point 10 m ahead on the ground (d = (0, 10, -10)).

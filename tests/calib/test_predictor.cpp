@@ -26,7 +26,8 @@ Eigen::MatrixXd numeric_covariance(const transforms::StationPose& station, Model
     const transforms::AzEl at = transforms::observe(station, p.position_m);
     const auto angles = [&](const StateVector& state) {
       const transforms::AzEl a = transforms::observe(to_station(state), p.position_m);
-      return Eigen::Vector2d(transforms::wrap_pi(a.azimuth_rad - at.azimuth_rad), a.elevation_rad - at.elevation_rad);
+      return Eigen::Vector2d(transforms::wrap_pi(a.azimuth_rad - at.azimuth_rad),
+                             a.elevation_rad - at.elevation_rad);
     };
     const Eigen::MatrixXd J = fieldtrack::test::numeric_jacobian(angles, x, 1e-6);
     normal += p.sightings * J.transpose() * J;
@@ -59,7 +60,8 @@ TEST(Predictor, MatchesANumericCovarianceForBothModels) {
   std::vector<PlannedPoint> around;
   for (int k = 0; k < 7; ++k) {
     const double a = 2.0 * transforms::kPi * k / 7.0;
-    around.push_back({{5.0 + 60.0 * std::cos(a), -10.0 + (40.0 + 5.0 * k) * std::sin(a), 0.3 * k}, 1 + k % 2});
+    around.push_back(
+        {{5.0 + 60.0 * std::cos(a), -10.0 + (40.0 + 5.0 * k) * std::sin(a), 0.3 * k}, 1 + k % 2});
   }
   const struct {
     const char* name;
@@ -67,8 +69,10 @@ TEST(Predictor, MatchesANumericCovarianceForBothModels) {
     Model model;
     std::vector<PlannedPoint> plan;
   } cases[] = {
-      {"runway, six points, P2 twice", synthetic::runway_station(), Model::level, runway_plan({1, 2, 1, 1, 1, 1})},
-      {"runway, three points, three unsighted", synthetic::runway_station(), Model::level, runway_plan({1, 0, 1, 0, 1})},
+      {"runway, six points, P2 twice", synthetic::runway_station(), Model::level,
+       runway_plan({1, 2, 1, 1, 1, 1})},
+      {"runway, three points, three unsighted", synthetic::runway_station(), Model::level,
+       runway_plan({1, 0, 1, 0, 1})},
       {"tilt, seven points around", tilted, Model::tilt, around},
   };
   for (const auto& c : cases) {
@@ -76,22 +80,29 @@ TEST(Predictor, MatchesANumericCovarianceForBothModels) {
     ASSERT_TRUE(r.ok()) << c.name << ": " << r.error().reason;
     const Eigen::MatrixXd expected = numeric_covariance(c.station, c.model, c.plan);
     const Prediction& p = r.value();
-    const double got[kTiltParams] = {p.sigma.x_m,      p.sigma.y_m,      p.sigma.z_m,
-                                     p.sigma.heading_rad, p.sigma.tilt_x_rad, p.sigma.tilt_y_rad,
+    const double got[kTiltParams] = {p.sigma.x_m,
+                                     p.sigma.y_m,
+                                     p.sigma.z_m,
+                                     p.sigma.heading_rad,
+                                     p.sigma.tilt_x_rad,
+                                     p.sigma.tilt_y_rad,
                                      p.sigma.elevation_index_rad};
     for (int k = 0; k < parameter_count(c.model); ++k) {
       EXPECT_NEAR(got[k] / std::sqrt(expected(k, k)), 1.0, 1e-5) << c.name << ": parameter " << k;
     }
     EXPECT_NEAR(p.heading_sigma_rad, p.sigma.heading_rad, 0.0);
-    EXPECT_NEAR(p.relative_distance_sigma / relative_distance(c.station, expected, c.plan), 1.0, 1e-5) << c.name;
+    EXPECT_NEAR(p.relative_distance_sigma / relative_distance(c.station, expected, c.plan), 1.0, 1e-5)
+        << c.name;
   }
 }
 
 TEST(Predictor, RequirementFlags) {
-  const Prediction six = predict(synthetic::runway_station(), Model::level, runway_plan({1, 1, 1, 1, 1, 1}), kSigmaRad).value();
+  const Prediction six =
+      predict(synthetic::runway_station(), Model::level, runway_plan({1, 1, 1, 1, 1, 1}), kSigmaRad).value();
   EXPECT_TRUE(six.meets_requirement());
   // Two close points 10 m either side of the station's foot: heading 1σ far above 0.1°.
-  const Prediction two = predict(synthetic::runway_station(), Model::level, runway_plan({0, 0, 1, 1}), kSigmaRad).value();
+  const Prediction two =
+      predict(synthetic::runway_station(), Model::level, runway_plan({0, 0, 1, 1}), kSigmaRad).value();
   EXPECT_GT(two.heading_sigma_rad, kHeadingRequirementRad);
   EXPECT_FALSE(two.meets_heading);
   EXPECT_FALSE(two.meets_requirement());
@@ -99,25 +110,30 @@ TEST(Predictor, RequirementFlags) {
 }
 
 TEST(Predictor, RefusesWhatThePlanCannotDetermine) {
-  const Result<Prediction> one = predict(synthetic::runway_station(), Model::level, runway_plan({3}), kSigmaRad);
+  const Result<Prediction> one =
+      predict(synthetic::runway_station(), Model::level, runway_plan({3}), kSigmaRad);
   ASSERT_FALSE(one.ok());
   EXPECT_EQ(one.error().code, ErrorCode::degenerate);
-  EXPECT_NE(one.error().reason.find("calib: geometry cannot determine "), std::string::npos) << one.error().reason;
-  const Result<Prediction> none = predict(synthetic::runway_station(), Model::level, runway_plan({}), kSigmaRad);
+  EXPECT_NE(one.error().reason.find("calib: geometry cannot determine "), std::string::npos)
+      << one.error().reason;
+  const Result<Prediction> none =
+      predict(synthetic::runway_station(), Model::level, runway_plan({}), kSigmaRad);
   ASSERT_FALSE(none.ok());
   EXPECT_EQ(none.error().code, ErrorCode::degenerate);
-  const Result<Prediction> bad_sigma = predict(synthetic::runway_station(), Model::level, runway_plan({1, 1}), 0.0);
+  const Result<Prediction> bad_sigma =
+      predict(synthetic::runway_station(), Model::level, runway_plan({1, 1}), 0.0);
   ASSERT_FALSE(bad_sigma.ok());
   EXPECT_EQ(bad_sigma.error().code, ErrorCode::bad_input);
   std::vector<PlannedPoint> negative = runway_plan({1, 1});
   negative[1].sightings = -1;
-  EXPECT_EQ(predict(synthetic::runway_station(), Model::level, negative, kSigmaRad).error().code, ErrorCode::bad_input);
+  EXPECT_EQ(predict(synthetic::runway_station(), Model::level, negative, kSigmaRad).error().code,
+            ErrorCode::bad_input);
 }
 
 TEST(Predictor, RanksTheNextSightingByTheScoreItWouldGive) {
   const transforms::StationPose station = synthetic::runway_station();
-  for (const std::vector<PlannedPoint>& plan : {runway_plan({0, 0, 1}), runway_plan({0, 0, 1, 1}),
-                                                runway_plan({1, 0, 0, 0, 0, 1})}) {
+  for (const std::vector<PlannedPoint>& plan :
+       {runway_plan({0, 0, 1}), runway_plan({0, 0, 1, 1}), runway_plan({1, 0, 0, 0, 0, 1})}) {
     const std::vector<NextSighting> ranked = rank_next_sighting(station, Model::level, plan, kSigmaRad);
     ASSERT_EQ(ranked.size(), plan.size());
     // The same score computed independently for every candidate.
@@ -146,7 +162,8 @@ TEST(Predictor, RanksTheNextSightingByTheScoreItWouldGive) {
     }
   }
   // From the middle pair alone the best next mark is a far one (wide azimuth spread), not a repeat.
-  const std::vector<NextSighting> ranked = rank_next_sighting(station, Model::level, runway_plan({0, 0, 1, 1}), kSigmaRad);
+  const std::vector<NextSighting> ranked =
+      rank_next_sighting(station, Model::level, runway_plan({0, 0, 1, 1}), kSigmaRad);
   EXPECT_TRUE(ranked.front().point == 0 || ranked.front().point == 5) << ranked.front().point;
 }
 

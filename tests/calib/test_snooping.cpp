@@ -37,9 +37,8 @@ struct BlunderCase {
 TEST(Snooping, OneOfSixSightedOffByPointFourDegreesIsFlaggedAlone) {
   const transforms::StationPose truth = synthetic::runway_station();
   const std::vector<Eigen::Vector3d> points = synthetic::centerline_points({-50, -30, -10, 10, 30, 50});
-  const BlunderCase cases[] = {{"azimuth 0.4° off", 0.4, 0.0},
-                               {"elevation 0.4° off", 0.0, -0.4},
-                               {"both 0.4° off", 0.4, 0.4}};
+  const BlunderCase cases[] = {
+      {"azimuth 0.4° off", 0.4, 0.0}, {"elevation 0.4° off", 0.0, -0.4}, {"both 0.4° off", 0.4, 0.4}};
   for (const BlunderCase& c : cases) {
     for (int wrong = 0; wrong < 6; ++wrong) {
       Problem p = synthetic::make_problem(truth, points);
@@ -78,7 +77,8 @@ TEST(Snooping, WithNoiseTheBlunderIsFlaggedAndTheOthersMostlyNot) {
     const Solution s = solve(p).value();
     const std::vector<int> f = flagged(s);
     blunder_found += std::count(f.begin(), f.end(), static_cast<int>(wrong)) > 0 ? 1 : 0;
-    false_alarms += static_cast<int>(f.size()) - (std::count(f.begin(), f.end(), static_cast<int>(wrong)) > 0);
+    false_alarms +=
+        static_cast<int>(f.size()) - (std::count(f.begin(), f.end(), static_cast<int>(wrong)) > 0);
   }
   EXPECT_EQ(blunder_found, trials);
   // With five good sightings left (10 components, redundancy 6) a 3σ test raises a false alarm in a few
@@ -92,11 +92,27 @@ TEST(Snooping, ASightingOfTheWrongMarkIsFlagged) {
   for (int wrong = 0; wrong < 5; ++wrong) {
     Problem p = synthetic::make_problem(truth, points);
     const int other = (wrong + 1) % 5;  // the operator sighted the neighbouring mark
-    p.sightings[static_cast<size_t>(wrong)].encoder = transforms::observe(truth, points[static_cast<size_t>(other)]);
+    p.sightings[static_cast<size_t>(wrong)].encoder =
+        transforms::observe(truth, points[static_cast<size_t>(other)]);
     const Result<Solution> r = solve(p);
     ASSERT_TRUE(r.ok()) << r.error().reason;
     EXPECT_EQ(flagged(r.value()), std::vector<int>{wrong});
     EXPECT_NEAR((r.value().station.position_m - truth.position_m).norm(), 0.0, 1e-9) << "wrong " << wrong;
+  }
+}
+
+TEST(Snooping, AWrongMarkAmongThreePointsCannotBePlacedAndIsRefused) {
+  // Three single sightings, one of the wrong mark: every pair tells an equally good story.
+  const transforms::StationPose truth = synthetic::level_station({-66.0, 10.0, 4.5}, -70.0);
+  const std::vector<Eigen::Vector3d> points = synthetic::centerline_points({-40, -15, 10});
+  for (int wrong = 0; wrong < 3; ++wrong) {
+    Problem p = synthetic::make_problem(truth, points);
+    p.sightings[static_cast<size_t>(wrong)].encoder =
+        transforms::observe(truth, points[static_cast<size_t>((wrong + 1) % 3)]);
+    const Result<Solution> r = solve(p);
+    ASSERT_FALSE(r.ok()) << "wrong " << wrong;
+    EXPECT_EQ(r.error().code, ErrorCode::degenerate);
+    EXPECT_EQ(r.error().reason.rfind("calib: ", 0), 0u) << r.error().reason;
   }
 }
 

@@ -52,8 +52,9 @@ TEST(Solve, InterfacesExample) {
   }
   EXPECT_EQ(s.residuals[0].point_id, "P1");
   EXPECT_NEAR(s.rms_rad, 0.0, 1e-14);
-  const std::vector<std::string> expected_warnings = {"azimuth spread 86.1° is outside the recommended 40°–80°",
-                                                      "no redundancy: a wrong sighting cannot be detected"};
+  const std::vector<std::string> expected_warnings = {
+      "azimuth spread 86.1° is outside the recommended 40°–80°",
+      "no redundancy: a wrong sighting cannot be detected"};
   EXPECT_EQ(s.warnings, expected_warnings);
 }
 
@@ -71,8 +72,10 @@ TEST(Solve, TwoSightingCovarianceIsTheClosedFormsSensitivity) {
   };
   const Eigen::Vector4d angles(p.sightings[0].encoder.azimuth_rad, p.sightings[0].encoder.elevation_rad,
                                p.sightings[1].encoder.azimuth_rad, p.sightings[1].encoder.elevation_rad);
-  const Eigen::MatrixXd J_station_angles = fieldtrack::test::numeric_jacobian(station_of_angles, angles, 1e-7);
-  const Eigen::MatrixXd expected = p.sigma_rad * p.sigma_rad * J_station_angles * J_station_angles.transpose();
+  const Eigen::MatrixXd J_station_angles =
+      fieldtrack::test::numeric_jacobian(station_of_angles, angles, 1e-7);
+  const Eigen::MatrixXd expected =
+      p.sigma_rad * p.sigma_rad * J_station_angles * J_station_angles.transpose();
   const Solution s = solve(p).value();
   for (int i = 0; i < 4; ++i) {
     for (int j = 0; j < 4; ++j) {
@@ -94,7 +97,11 @@ TEST(Solve, HandWorkedStations) {
   const double el = -rad_to_deg(std::atan(0.5));  // 5 m down over 10 m
   const double el_diag = -rad_to_deg(std::atan(5.0 / std::sqrt(200.0)));
   const HandCase cases[] = {
-      {"two points, station (10,0,5), heading 0", {{10, 10, 0}, {0, 0, 0}}, {{0, el}, {90, el}}, {10, 0, 5}, 0},
+      {"two points, station (10,0,5), heading 0",
+       {{10, 10, 0}, {0, 0, 0}},
+       {{0, el}, {90, el}},
+       {10, 0, 5},
+       0},
       {"three points, station (10,0,5), heading 90: ahead is G's -X",
        {{10, 10, 0}, {0, 0, 0}, {0, 10, 0}},
        {{-90, el}, {0, el}, {-45, el_diag}},
@@ -116,8 +123,8 @@ TEST(Solve, HandWorkedStations) {
     const Result<Solution> r = solve(p);
     ASSERT_TRUE(r.ok()) << h.name << ": " << r.error().reason;
     EXPECT_NEAR((r.value().station.position_m - h.station).norm(), 0.0, 1e-9) << h.name;
-    EXPECT_NEAR(rad_to_deg(transforms::wrap_pi(r.value().station.heading_rad - deg_to_rad(h.heading_deg))), 0.0,
-                1e-9)
+    EXPECT_NEAR(rad_to_deg(transforms::wrap_pi(r.value().station.heading_rad - deg_to_rad(h.heading_deg))),
+                0.0, 1e-9)
         << h.name;
     EXPECT_EQ(r.value().method, h.points.size() == 2 ? Method::closed_form : Method::least_squares) << h.name;
   }
@@ -154,10 +161,12 @@ TEST(Solve, LeastSquaresRecoversRandomExactStations) {
     const Solution& s = r.value();
     EXPECT_EQ(s.method, Method::least_squares);
     EXPECT_NEAR((s.station.position_m - g.station.position_m).norm(), 0.0, 1e-9) << "trial " << trial;
-    EXPECT_NEAR(rad_to_deg(synthetic::heading_error_rad(s.station, g.station)), 0.0, 1e-9) << "trial " << trial;
+    EXPECT_NEAR(rad_to_deg(synthetic::heading_error_rad(s.station, g.station)), 0.0, 1e-9)
+        << "trial " << trial;
     EXPECT_GT(s.station.heading_rad, -transforms::kPi);
     EXPECT_LE(s.station.heading_rad, transforms::kPi);
-    EXPECT_TRUE(std::none_of(s.residuals.begin(), s.residuals.end(), [](const Residual& x) { return x.outlier; }))
+    EXPECT_TRUE(
+        std::none_of(s.residuals.begin(), s.residuals.end(), [](const Residual& x) { return x.outlier; }))
         << "trial " << trial;
     EXPECT_LT(s.rms_rad, 1e-12);
   }
@@ -193,8 +202,7 @@ TEST(Solve, TiltModelRecoversExactStations) {
       const double a = 2.0 * transforms::kPi * k / 8.0, r = radius(rng);
       points.emplace_back(5.0 + r * std::cos(a), -10.0 + r * std::sin(a), z(rng));
     }
-    const Result<Solution> r =
-        solve(synthetic::make_problem(station, points, 0.0, nullptr, 1, Model::tilt));
+    const Result<Solution> r = solve(synthetic::make_problem(station, points, 0.0, nullptr, 1, Model::tilt));
     ASSERT_TRUE(r.ok()) << "trial " << trial << ": " << r.error().reason;
     const Solution& s = r.value();
     EXPECT_EQ(s.model, Model::tilt);
@@ -240,12 +248,14 @@ TEST(Solve, WarnsAboutLowElevationSpreadAndInLinePoints) {
   EXPECT_FALSE(has_warning(s1, "point P2:"));
   // Three points within 20° of azimuth of each other.
   const Solution s2 =
-      solve(synthetic::make_problem(synthetic::runway_station(), synthetic::centerline_points({0, 10, 20}))).value();
+      solve(synthetic::make_problem(synthetic::runway_station(), synthetic::centerline_points({0, 10, 20})))
+          .value();
   EXPECT_TRUE(has_warning(s2, "is outside the recommended 40°–80°"));
   EXPECT_FALSE(has_warning(s2, "no redundancy"));
   // Points on one line through the station, on both sides: solved, with a warning naming the weak parameter.
   const transforms::StationPose station = synthetic::level_station({-66.0, 0.0, 4.5}, -90.0);
-  const Result<Solution> r3 = solve(synthetic::make_problem(station, {{-20, 0, 0}, {-120, 0, 0}, {10, 0, 0}}));
+  const Result<Solution> r3 =
+      solve(synthetic::make_problem(station, {{-20, 0, 0}, {-120, 0, 0}, {10, 0, 0}}));
   ASSERT_TRUE(r3.ok()) << r3.error().reason;
   EXPECT_NEAR((r3.value().station.position_m - station.position_m).norm(), 0.0, 1e-9);
   EXPECT_TRUE(has_warning(r3.value(), "points in line with the station"));

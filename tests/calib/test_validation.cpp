@@ -59,12 +59,13 @@ TEST(Validation, BadInputNamesTheField) {
        ErrorCode::bad_input, "sightings[5].elevation_deg: must be finite"},
       {"elevation 91.2 deg", [](Problem& p) { p.sightings[0].encoder.elevation_rad = deg_to_rad(91.2); },
        ErrorCode::bad_input, "sightings[0].elevation_deg: |elevation| must be < 90 deg, got 91.2"},
-      {"elevation exactly -90 deg", [](Problem& p) { p.sightings[2].encoder.elevation_rad = -transforms::kPi / 2; },
-       ErrorCode::bad_input, "sightings[2].elevation_deg: |elevation| must be < 90 deg, got -90"},
+      {"elevation exactly -90 deg",
+       [](Problem& p) { p.sightings[2].encoder.elevation_rad = -transforms::kPi / 2; }, ErrorCode::bad_input,
+       "sightings[2].elevation_deg: |elevation| must be < 90 deg, got -90"},
       {"sigma zero", [](Problem& p) { p.sigma_rad = 0.0; }, ErrorCode::bad_input,
        "sigma_arcsec: must be finite and > 0, got 0"},
-      {"sigma negative", [](Problem& p) { p.sigma_rad = -transforms::arcsec_to_rad(20.0); }, ErrorCode::bad_input,
-       "sigma_arcsec: must be finite and > 0, got -20"},
+      {"sigma negative", [](Problem& p) { p.sigma_rad = -transforms::arcsec_to_rad(20.0); },
+       ErrorCode::bad_input, "sigma_arcsec: must be finite and > 0, got -20"},
       {"sigma NaN", [](Problem& p) { p.sigma_rad = kNaN; }, ErrorCode::bad_input, "sigma_arcsec"},
       {"sigma infinite", [](Problem& p) { p.sigma_rad = kInf; }, ErrorCode::bad_input, "sigma_arcsec"},
   });
@@ -86,7 +87,9 @@ TEST(Validation, DegenerateGeometryIsRefusedWithItsReason) {
        },
        ErrorCode::degenerate, "tilt model needs sightings of at least 4 distinct points, got 3"},
       {"coincident marks, both sighted",
-       [](Problem& p) { p.control_points[3].position_m = p.control_points[1].position_m + Eigen::Vector3d(0, 0.0005, 0); },
+       [](Problem& p) {
+         p.control_points[3].position_m = p.control_points[1].position_m + Eigen::Vector3d(0, 0.0005, 0);
+       },
        ErrorCode::degenerate, "points P2 and P4 are 0.0005 m apart"},
       {"the only two points, at the same height, seen in the same direction",
        [](Problem& p) {
@@ -118,8 +121,9 @@ TEST(Validation, IllConditionedGeometryNamesTheParameter) {
   // Tilt model with every point in one narrow azimuth band: a tilt about the line of sight and the
   // elevation index change the elevations alike, so they cannot be told apart.
   transforms::StationPose station = synthetic::level_station({-66.0, 0.0, 4.5}, -90.0);
-  const Result<Solution> r = solve(synthetic::make_problem(
-      station, {{0, -2, 0}, {0, 2, 0}, {-20, -1, 0}, {-20, 1, 0}, {-40, 0, 0}}, 0.0, nullptr, 1, Model::tilt));
+  const Result<Solution> r =
+      solve(synthetic::make_problem(station, {{0, -2, 0}, {0, 2, 0}, {-20, -1, 0}, {-20, 1, 0}, {-40, 0, 0}},
+                                    0.0, nullptr, 1, Model::tilt));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_NE(r.error().reason.find("calib: geometry cannot determine elevation_index (predicted 1σ 2.55°)"),
@@ -134,7 +138,8 @@ TEST(Validation, FarAwayPairCannotDetermineThePosition) {
   const Result<Solution> r = solve(synthetic::make_problem(station, {{0, -1, 0}, {0, 1, 0}}));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
-  EXPECT_NE(r.error().reason.find("calib: geometry cannot determine "), std::string::npos) << r.error().reason;
+  EXPECT_NE(r.error().reason.find("calib: geometry cannot determine "), std::string::npos)
+      << r.error().reason;
   EXPECT_NE(r.error().reason.find(" (predicted 1σ "), std::string::npos) << r.error().reason;
 }
 

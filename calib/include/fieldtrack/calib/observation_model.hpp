@@ -21,7 +21,9 @@ using NormalMatrix =
 /// \brief Jacobian of (azimuth, elevation) with respect to the state: row 0 azimuth, row 1 elevation.
 using AnglesJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::ColMajor, 2, kTiltParams>;
 
-constexpr int parameter_count(Model model) { return model == Model::tilt ? kTiltParams : kLevelParams; }
+constexpr int parameter_count(Model model) {
+  return model == Model::tilt ? kTiltParams : kLevelParams;
+}
 
 /// \brief The station as a state vector of \p model (level drops the tilts and the index).
 StateVector to_state(const transforms::StationPose& station, Model model);
@@ -29,9 +31,9 @@ StateVector to_state(const transforms::StationPose& station, Model model);
 transforms::StationPose to_station(const StateVector& state);
 
 struct PredictedAngles {
-  transforms::AzEl encoder;        ///< as transforms::observe (index included for Model::tilt)
-  AnglesJacobian J_angles_state;   ///< d(azimuth, elevation) / d(state), columns in Param order
-  bool valid = false;              ///< false when the point is (nearly) straight above or below
+  transforms::AzEl encoder;       ///< as transforms::observe (index included for Model::tilt)
+  AnglesJacobian J_angles_state;  ///< d(azimuth, elevation) / d(state), columns in Param order
+  bool valid = false;             ///< false when the point is (nearly) straight above or below
 };
 
 /// \brief Encoder angles of \p point_G seen from \p station, with their Jacobian.

@@ -47,8 +47,8 @@ Result<Prediction> predict(const transforms::StationPose& station, Model model,
 
 /// \brief What one more sighting of a plan's point would give.
 struct NextSighting {
-  int point = -1;                ///< index into the plan
-  bool determined = false;       ///< false: even with it the plan cannot determine every parameter
+  int point = -1;           ///< index into the plan
+  bool determined = false;  ///< false: even with it the plan cannot determine every parameter
   double heading_sigma_rad = 0.0;
   double relative_distance_sigma = 0.0;
   /// max(heading_sigma_rad / kHeadingRequirementRad, relative_distance_sigma / kRelativeDistanceRequirement):
