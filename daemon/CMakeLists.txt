@@ -1,6 +1,7 @@
 # fieldtrack::daemon: everything of fieldtrackd that is not main(): JSON codecs, and (with the daemon
 # issue) the sockets, the live path, the calibration session and the store.
 add_library(fieldtrack_daemon
+  src/calibration_session.cpp src/stationarity.cpp
   src/calibration_record.cpp
   src/calibration_store.cpp
   src/control_protocol.cpp
