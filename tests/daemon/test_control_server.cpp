@@ -710,7 +710,8 @@ std::string line_seen_as(uid_t uid, gid_t gid, std::vector<gid_t> groups, const 
     std::memcpy(address.sun_path, path.data(), path.size());
     if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) ::_exit(3);
     const char request[] = "{\"id\":1,\"cmd\":\"echo\"}\n";
-    if (::write(fd, request, sizeof(request) - 1) < 0) ::_exit(4);
+    // A refused peer may already be closed by now (EPIPE); its one line is still there to read.
+    (void)::send(fd, request, sizeof(request) - 1, MSG_NOSIGNAL);
     char buffer[512];
     pollfd p{fd, POLLIN, 0};
     ssize_t n = ::poll(&p, 1, 5000) > 0 ? ::read(fd, buffer, sizeof(buffer)) : -1;
