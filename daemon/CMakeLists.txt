@@ -6,7 +6,9 @@ add_library(fieldtrack_daemon
   src/calibration_store.cpp
   src/control_protocol.cpp
   src/control_server.cpp
+  src/config.cpp
   src/json_fields.cpp
+  src/live_path.cpp
   src/flat_object_reader.cpp
   src/message_decode.cpp
   src/message_encode.cpp
@@ -20,7 +22,7 @@ add_library(fieldtrack_daemon
   src/solve_json.cpp)
 add_library(fieldtrack::daemon ALIAS fieldtrack_daemon)
 target_include_directories(fieldtrack_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fieldtrack_daemon PUBLIC fieldtrack::calib PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(fieldtrack_daemon PUBLIC fieldtrack::calib fieldtrack::drivers PRIVATE nlohmann_json::nlohmann_json)
 # The UDP data path (pose_receiver, track_publisher): Asio stays out of the public headers.
 target_link_libraries(fieldtrack_daemon PRIVATE Boost::headers Threads::Threads)
 fieldtrack_target_defaults(fieldtrack_daemon)

@@ -1,0 +1,81 @@
+// POSE -> TRACK: T_G_P = T_G_R * T_R_E(angles at t_ns) * T_E_C * T_C_P.
+#include "live_path.hpp"
+
+#include "fieldtrack/transforms/angles.hpp"
+
+namespace fieldtrack::daemon {
+
+namespace {
+
+TrackStatus status_of(transforms::HistoryStatus history, bool calibrated) {
+  switch (history) {
+    case transforms::HistoryStatus::empty:
+      return TrackStatus::no_encoder;
+    case transforms::HistoryStatus::stale:
+    case transforms::HistoryStatus::gap:
+    case transforms::HistoryStatus::too_old:
+      return TrackStatus::stale_encoder;
+    case transforms::HistoryStatus::extrapolated:
+      return calibrated ? TrackStatus::extrapolated : TrackStatus::uncalibrated;
+    case transforms::HistoryStatus::interpolated:
+      break;
+  }
+  return calibrated ? TrackStatus::ok : TrackStatus::uncalibrated;
+}
+
+transforms::RigidTransform pose_in_camera(const PoseMessage& pose) {
+  const Eigen::Vector3d p_C(pose.position_m[0], pose.position_m[1], pose.position_m[2]);
+  if (!pose.orientation_wxyz) return {Eigen::Matrix3d::Identity(), p_C};
+  const auto& q = *pose.orientation_wxyz;
+  return transforms::RigidTransform::from_quaternion(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), p_C);
+}
+
+}  // namespace
+
+LivePath::LivePath(const LivePathConfig& config) : config_(config), history_(config.history_capacity) {
+  chain_.T_E_C = config_.T_E_C;
+  set_calibration(nullptr);
+}
+
+void LivePath::on_sample(const transforms::TimedAngles& sample) {
+  if (history_.push(sample)) {
+    ++counters_.samples;
+  } else {
+    ++counters_.samples_out_of_order;
+  }
+}
+
+void LivePath::set_calibration(std::shared_ptr<const LiveStation> calibration) {
+  calibration_ = std::move(calibration);
+  // Uncalibrated tracks are given in R: the identity station.
+  chain_.station = calibration_ ? calibration_->station : transforms::StationPose{};
+  chain_.refresh();
+}
+
+TrackMessage LivePath::convert(const PoseMessage& pose) {
+  const transforms::UnixTime t{std::chrono::nanoseconds(pose.t_ns)};
+  const transforms::HistoryLookup lookup = history_.at(t, config_.limits);
+  const transforms::RigidTransform T_G_P = chain_.T_G_P(lookup.angles, pose_in_camera(pose));
+
+  TrackMessage track;
+  track.target = pose.target;
+  track.source_seq = pose.seq;
+  track.t_ns = pose.t_ns;
+  const Eigen::Vector3d& p_G = T_G_P.translation_m();
+  track.position_m = {p_G.x(), p_G.y(), p_G.z()};
+  if (pose.orientation_wxyz) {
+    Eigen::Quaterniond q = T_G_P.quaternion();
+    if (q.w() < 0) q.coeffs() = -q.coeffs();  // one of the two signs, always the same one
+    track.orientation_wxyz = std::array<double, 4>{q.w(), q.x(), q.y(), q.z()};
+  }
+  track.azimuth_deg = transforms::rad_to_deg(lookup.angles.azimuth_rad);
+  track.elevation_deg = transforms::rad_to_deg(lookup.angles.elevation_rad);
+  track.encoder_age_ms = std::chrono::duration<double, std::milli>(lookup.age).count();
+  if (calibration_) track.calibration = calibration_->id;
+  track.status = status_of(lookup.status, calibration_ != nullptr);
+  ++counters_.tracks;
+  ++counters_.tracks_by_status[static_cast<std::size_t>(track.status)];
+  return track;
+}
+
+}  // namespace fieldtrack::daemon

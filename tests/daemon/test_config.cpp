@@ -1,0 +1,140 @@
+// The daemon's config file: defaults, every key read into its struct, errors that name the key,
+// and docs/config.md listing exactly the keys the parser accepts.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+
+#include "config.hpp"
+
+namespace fieldtrack::daemon {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr const char* kMinimal = R"({"device": {"serial": {"device_path": "/dev/turntable"}}})";
+
+TEST(Config, MinimalFileTakesTheDefaults) {
+  const DaemonConfig c = parse_config(kMinimal);
+  EXPECT_EQ(c.device.serial.device_path, "/dev/turntable");
+  EXPECT_EQ(c.device.protocol, drivers::Protocol::kStream);
+  EXPECT_EQ(c.pose.address, "127.0.0.1");
+  EXPECT_EQ(c.pose.port, 47800);
+  EXPECT_EQ(c.publish.port, 47801);
+  EXPECT_EQ(c.publish.watch.lease, 30s);
+  EXPECT_EQ(c.live.limits.max_extrapolation, 20ms);
+  EXPECT_EQ(c.state_dir, "/var/lib/fieldtrack");
+  EXPECT_LT((c.live.T_E_C.rotation() - transforms::default_T_E_C().rotation()).norm(), 1e-15);
+}
+
+TEST(Config, ReadsEveryKindOfValue) {
+  const DaemonConfig c = parse_config(R"({
+    "device": {"protocol": "pelco-d", "serial": {"device_path": "/dev/ttyUSB0", "baud": 2400, "parity": "even",
+               "stop_bits": 2, "flow_control": "hardware"},
+               "azimuth": {"sign": -1, "zero_offset_deg": 12.5}, "poll_period_us": 30000,
+               "reconnect": {"initial_delay_ms": 50, "max_delay_ms": 1500}, "pelco": {"address": 7, "pan_clockwise": false}},
+    "pose": {"address": "::1", "port": 0},
+    "publish": {"destinations": [{"address": "239.1.2.3", "port": 5000}, {"address": "127.0.0.1", "port": 5001}],
+                "multicast_ttl": 3, "watch": {"lease_s": 2.5, "max_subscribers": 4}},
+    "live": {"max_extrapolation_ms": 5, "max_gap_ms": 100, "history_samples": 1024},
+    "camera": {"mount_rotation_wxyz": [0.7071067811865476, 0, 0, 0.7071067811865476], "lever_arm_m": [0, 0.1, 0.2]},
+    "state_dir": "/tmp/ft-state",
+    "log": {"level": "debug", "target": "console", "throttle_ms": 100}})");
+  EXPECT_EQ(c.device.protocol, drivers::Protocol::kPelcoD);
+  EXPECT_EQ(c.device.serial.baud, 2400u);
+  EXPECT_EQ(c.device.serial.parity, drivers::Parity::kEven);
+  EXPECT_EQ(c.device.serial.stop_bits, 2);
+  EXPECT_EQ(c.device.serial.flow_control, drivers::FlowControl::kHardware);
+  EXPECT_EQ(c.device.azimuth.sign, -1);
+  EXPECT_DOUBLE_EQ(c.device.azimuth.zero_offset_deg, 12.5);
+  EXPECT_EQ(c.device.poll_period, 30ms);
+  EXPECT_EQ(c.device.reconnect.initial_delay, 50ms);
+  EXPECT_EQ(c.device.pelco.address, 7);
+  EXPECT_FALSE(c.device.pelco.pan_clockwise);
+  EXPECT_EQ(c.pose.address, "::1");
+  ASSERT_EQ(c.publish.destinations.size(), 2u);
+  EXPECT_EQ(c.publish.destinations[0].address, "239.1.2.3");
+  EXPECT_EQ(c.publish.destinations[1].port, 5001);
+  EXPECT_EQ(c.publish.watch.lease, 2500ms);
+  EXPECT_EQ(c.publish.watch.max_subscribers, 4u);
+  EXPECT_EQ(c.live.limits.max_gap, 100ms);
+  EXPECT_EQ(c.live.history_capacity, 1024u);
+  // 90 deg about z_C after the default mount: x_C then points along y_C's default, -z_E.
+  EXPECT_LT((c.live.T_E_C.rotate({1, 0, 0}) - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+  EXPECT_LT((c.live.T_E_C.translation_m() - Eigen::Vector3d(0, 0.1, 0.2)).norm(), 1e-15);
+  EXPECT_EQ(c.state_dir, "/tmp/ft-state");
+  EXPECT_EQ(c.log.level, "debug");
+  EXPECT_EQ(c.log.target, LogTarget::console);
+}
+
+struct BadConfig {
+  const char* text;
+  const char* message;  // the whole error, or its start
+};
+
+TEST(Config, ErrorsNameTheKeyAndTheValue) {
+  const BadConfig cases[] = {
+      {"{", "config: not valid JSON"},
+      {"[]", "config: expected an object, got array"},
+      {"{}", "config: device.serial.device_path: expected a path"},
+      {R"({"device": {"serail": {}}})", "config: device.serail: unknown key"},
+      {R"({"device": {"serial": {"device_path": "/dev/x", "baud": 1234}}})",
+       "config: device.serial.baud: expected one of"},
+      {R"({"device": {"serial": {"device_path": "/dev/x", "baud": "fast"}}})",
+       "config: device.serial.baud: expected an integer, got string"},
+      {R"({"device": {"protocol": "visca", "serial": {"device_path": "/dev/x"}}})",
+       R"(config: device.protocol: expected "pelco-d", "flir-ptu" or "stream", got "visca")"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}, "azimuth": {"sign": 0}}})",
+       "config: device.azimuth.sign: expected +1 or -1, got 0"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}},
+           "publish": {"destinations": [{"address": "127.0.0.1", "port": 5000}, {"address": "127.0.0.1", "port": 70000}]}})",
+       "config: publish.destinations[1].port: expected an integer in 1..65535, got 70000"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "publish": {"watch": {"lease_s": -1}}})",
+       "config: publish.watch.lease_s: expected 0.1..86400, got -1"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "camera": {"mount_rotation_wxyz": [1, 0, 0]}})",
+       "config: camera.mount_rotation_wxyz: expected 4 numbers"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "state_dir": "relative/dir"})",
+       "config: state_dir: expected an absolute path"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "log": {"level": "loud"}})",
+       "config: log.level: expected one of \"trace\""},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "pose": {"address": "not-an-ip"}})",
+       "config: pose.address"},
+  };
+  for (const auto& c : cases) {
+    try {
+      parse_config(c.text);
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(c.message, 0), 0u) << "got: " << e.what();
+    }
+  }
+}
+
+TEST(Config, LoadNamesTheFile) {
+  try {
+    load_config("/nonexistent/fieldtrackd.json");
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "config: cannot open /nonexistent/fieldtrackd.json");
+  }
+}
+
+TEST(ConfigDocs, ListExactlyTheKeysTheParserAccepts) {
+  std::ifstream docs(FIELDTRACK_SOURCE_DIR "/docs/config.md");
+  ASSERT_TRUE(docs);
+  std::set<std::string> documented;
+  const std::regex row(R"(^\| `([a-z_.\[\]]+)` \|)");
+  for (std::string line; std::getline(docs, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, row)) documented.insert(m[1]);
+  }
+  const auto keys = config_keys();
+  const std::set<std::string> accepted(keys.begin(), keys.end());
+  for (const auto& k : accepted) EXPECT_TRUE(documented.count(k)) << "not in docs/config.md: " << k;
+  for (const auto& k : documented) EXPECT_TRUE(accepted.count(k)) << "documented but not accepted: " << k;
+  EXPECT_GT(accepted.size(), 40u);
+}
+
+}  // namespace
+}  // namespace fieldtrack::daemon

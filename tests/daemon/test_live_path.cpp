@@ -1,0 +1,146 @@
+// POSE -> TRACK on the live path: field positions against an independently placed target, time
+// alignment on a slewing turntable, the status of every degraded case, calibration swaps.
+#include <gtest/gtest.h>
+
+#include "fieldtrack/transforms/angles.hpp"
+#include "live_path.hpp"
+
+namespace fieldtrack::daemon {
+namespace {
+
+using namespace std::chrono_literals;
+using transforms::deg_to_rad;
+
+constexpr std::int64_t kT0 = 1'765'620'000'000'000'000;
+
+transforms::UnixTime at_ns(std::int64_t offset_ns) {
+  return transforms::UnixTime(std::chrono::nanoseconds(kT0 + offset_ns));
+}
+
+std::shared_ptr<const LiveStation> calibration(const char* id, double heading_deg) {
+  auto c = std::make_shared<LiveStation>();
+  c->id = id;
+  c->station.position_m = {-66.0, 300.0, 4.5};
+  c->station.heading_rad = deg_to_rad(heading_deg);
+  return c;
+}
+
+PoseMessage pose_on_axis(std::int64_t offset_ns, double range_m) {
+  PoseMessage pose;
+  pose.target = "A1";
+  pose.seq = 7;
+  pose.t_ns = kT0 + offset_ns;
+  pose.position_m = {0.0, 0.0, range_m};
+  return pose;
+}
+
+TEST(LivePath, TargetOnTheOpticalAxisLandsWhereItIs) {
+  LivePath live({});
+  const auto cal = calibration("cal-1", -35.0);
+  live.set_calibration(cal);
+  const Eigen::Vector3d target_G(12.0, 845.0, 41.7);
+  const auto angles = transforms::observe(cal->station, target_G);
+  live.on_sample({at_ns(0), angles});
+  live.on_sample({at_ns(1'000'000), angles});
+  const double range = (target_G - cal->station.position_m).norm();
+  const TrackMessage track = live.convert(pose_on_axis(500'000, range));
+  EXPECT_EQ(track.status, TrackStatus::ok);
+  EXPECT_EQ(track.calibration, "cal-1");
+  EXPECT_EQ(track.target, "A1");
+  EXPECT_EQ(track.source_seq, 7u);
+  EXPECT_NEAR(track.position_m[0], 12.0, 1e-9);
+  EXPECT_NEAR(track.position_m[1], 845.0, 1e-9);
+  EXPECT_NEAR(track.position_m[2], 41.7, 1e-9);
+  EXPECT_NEAR(track.azimuth_deg, transforms::rad_to_deg(angles.azimuth_rad), 1e-12);
+  EXPECT_NEAR(track.encoder_age_ms, 0.5, 1e-9);
+  EXPECT_FALSE(track.orientation_wxyz.has_value());
+}
+
+TEST(LivePath, InterpolationFollowsASlewAndLatestSampleDoesNot) {
+  // 20 deg/s in azimuth, 1 kHz encoder; frames 0.7 ms after a sample, converted after the next
+  // sample arrived (the usual case: the frame is processed a few ms after exposure).
+  LivePath live({});
+  live.set_calibration(calibration("cal-1", 0.0));
+  const auto azimuth_at = [](std::int64_t ns) { return deg_to_rad(20.0) * static_cast<double>(ns) * 1e-9; };
+  double worst_interpolated = 0.0, worst_latest = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const std::int64_t t = i * 1'000'000;
+    live.on_sample({at_ns(t), {azimuth_at(t), deg_to_rad(3.0)}});
+    if (i < 2) continue;
+    const std::int64_t frame = t - 1'300'000;  // between samples i-2 and i-1
+    const TrackMessage track = live.convert(pose_on_axis(frame, 1000.0));
+    const double true_az = azimuth_at(frame);
+    worst_interpolated = std::max(worst_interpolated, std::abs(deg_to_rad(track.azimuth_deg) - true_az));
+    worst_latest = std::max(worst_latest, std::abs(live.history().newest().angles.azimuth_rad - true_az));
+  }
+  EXPECT_LT(transforms::rad_to_deg(worst_interpolated), 1e-9);
+  // 1.3 ms at 20 deg/s is 0.026 deg: the latest sample misses by that much.
+  EXPECT_NEAR(transforms::rad_to_deg(worst_latest), 0.026, 1e-6);
+}
+
+TEST(LivePath, StatusOfEveryDegradedCase) {
+  LivePathConfig config;
+  config.limits = {20ms, 250ms};
+  LivePath live(config);
+  EXPECT_EQ(live.convert(pose_on_axis(0, 10)).status, TrackStatus::no_encoder);
+
+  live.on_sample({at_ns(0), {0.0, 0.0}});
+  live.on_sample({at_ns(10'000'000), {0.0, 0.0}});
+  const TrackMessage uncal = live.convert(pose_on_axis(5'000'000, 10));
+  EXPECT_EQ(uncal.status, TrackStatus::uncalibrated);
+  EXPECT_EQ(uncal.calibration, "");
+  // Uncalibrated positions are in R: at zero angles the optical axis is +Y_R.
+  EXPECT_NEAR(uncal.position_m[1], 10.0, 1e-12);
+
+  live.set_calibration(calibration("cal-1", 0.0));
+  EXPECT_EQ(live.convert(pose_on_axis(5'000'000, 10)).status, TrackStatus::ok);
+  EXPECT_EQ(live.convert(pose_on_axis(25'000'000, 10)).status, TrackStatus::extrapolated);
+  EXPECT_EQ(live.convert(pose_on_axis(31'000'000, 10)).status, TrackStatus::stale_encoder);
+  EXPECT_EQ(live.convert(pose_on_axis(-1, 10)).status, TrackStatus::stale_encoder);
+
+  live.on_sample({at_ns(2'000'000'000), {0.0, 0.0}});  // the device was away for two seconds
+  EXPECT_EQ(live.convert(pose_on_axis(1'000'000'000, 10)).status, TrackStatus::stale_encoder);
+
+  live.on_sample({at_ns(1'000'000'000), {0.0, 0.0}});  // out of order: ignored, counted
+  EXPECT_EQ(live.counters().samples_out_of_order, 1u);
+  EXPECT_EQ(live.counters().samples, 3u);
+  EXPECT_EQ(live.counters().tracks, 7u);
+  EXPECT_EQ(live.counters().tracks_by_status[static_cast<int>(TrackStatus::stale_encoder)], 3u);
+}
+
+TEST(LivePath, CalibrationSwapAppliesFromTheNextTrack) {
+  LivePath live({});
+  live.on_sample({at_ns(0), {0.0, 0.0}});
+  live.on_sample({at_ns(1'000'000), {0.0, 0.0}});
+  live.set_calibration(calibration("old", 0.0));
+  const TrackMessage before = live.convert(pose_on_axis(500'000, 100));
+  live.set_calibration(calibration("new", 90.0));
+  const TrackMessage after = live.convert(pose_on_axis(500'000, 100));
+  EXPECT_EQ(before.calibration, "old");
+  EXPECT_NEAR(before.position_m[0], -66.0, 1e-9);  // straight along +Y of G
+  EXPECT_NEAR(before.position_m[1], 400.0, 1e-9);
+  EXPECT_EQ(after.calibration, "new");
+  EXPECT_NEAR(after.position_m[0], -166.0, 1e-9);  // heading 90: along -X of G
+  EXPECT_NEAR(after.position_m[1], 300.0, 1e-9);
+}
+
+TEST(LivePath, OrientationIsComposedThroughTheChain) {
+  LivePath live({});
+  live.set_calibration(calibration("cal", 90.0));
+  live.on_sample({at_ns(0), {0.0, 0.0}});
+  live.on_sample({at_ns(1'000'000), {0.0, 0.0}});
+  PoseMessage pose = pose_on_axis(500'000, 50);
+  pose.orientation_wxyz = std::array<double, 4>{1.0, 0.0, 0.0, 0.0};
+  const TrackMessage track = live.convert(pose);
+  ASSERT_TRUE(track.orientation_wxyz.has_value());
+  const auto& q = *track.orientation_wxyz;
+  const Eigen::Matrix3d R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+  // The target's z axis (aligned with the optical axis) points along the line of sight: -X of G.
+  EXPECT_LT((R * Eigen::Vector3d::UnitZ() - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-12);
+  // Its y axis (image down) points down in G.
+  EXPECT_LT((R * Eigen::Vector3d::UnitY() - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+  EXPECT_GE(q[0], 0.0);
+}
+
+}  // namespace
+}  // namespace fieldtrack::daemon
