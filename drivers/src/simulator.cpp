@@ -130,9 +130,7 @@ class Simulator::Impl {
   }
   void hold() {
     std::lock_guard lock(mutex_);
-    trajectory_ = nullptr;
-    target_ = {az_.pos, el_.pos};
-    az_.vel = el_.vel = 0.0;
+    halt();
   }
   void set_plugged(bool plugged) {
     std::unique_lock lock(mutex_);
@@ -236,6 +234,13 @@ class Simulator::Impl {
       e = std::round(e / q) * q;
     }
     return {a, e};
+  }
+
+  // Stop as a servo does: decelerate at the limit and stay where that ends (no overshoot back).
+  void halt() {
+    trajectory_ = nullptr;
+    const double amax = config_.acceleration_deg_s2 * kRadPerDeg;
+    target_ = {az_.pos + az_.vel * std::abs(az_.vel) / (2 * amax), el_.pos + el_.vel * std::abs(el_.vel) / (2 * amax)};
   }
 
   // A move in raw device degrees; an axis given as nullopt keeps its target.
@@ -399,8 +404,7 @@ void Simulator::Impl::handle_pelco(const pelco::Frame& f, SteadyTime arrival) {
         command_move(std::nullopt, *el);
       break;
     case 0x00:
-      trajectory_ = nullptr;
-      target_ = {az_.pos, el_.pos};
+      halt();
       break;
     default: break;
   }
@@ -426,8 +430,7 @@ void Simulator::Impl::handle_flir(const std::string& word, SteadyTime arrival) {
   if (word == "PP") return (void)jobs_.push_back({arrival, Job::kFlirPan, {}});
   if (word == "TP") return (void)jobs_.push_back({arrival, Job::kFlirTilt, {}});
   if (word == "H") {
-    trajectory_ = nullptr;
-    target_ = {az_.pos, el_.pos};
+    halt();
     return reply("*");
   }
   if (word.size() > 2 && (word.starts_with("PP") || word.starts_with("TP"))) {
@@ -450,8 +453,7 @@ void Simulator::Impl::handle_stream(const stream::Frame& f) {
   if (const auto* m = std::get_if<stream::MoveMsg>(&f.message)) {
     command_move(stream::azimuth_to_deg(m->azimuth), stream::elevation_to_deg(m->elevation));
   } else if (std::holds_alternative<stream::StopMsg>(f.message)) {
-    trajectory_ = nullptr;
-    target_ = {az_.pos, el_.pos};
+    halt();
   }
 }
 

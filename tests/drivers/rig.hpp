@@ -76,6 +76,9 @@ class DriverRig {
   CommandResult move_to(transforms::AzEl t) {
     return on_io([this, t] { return driver_->move_to(t); });
   }
+  CommandResult stop() {
+    return on_io([this] { return driver_->stop(); });
+  }
   Capabilities capabilities() {
     return on_io([this] { return driver_->capabilities(); });
   }

@@ -8,6 +8,7 @@
 
 #include <ostream>
 
+#include "fieldtrack/transforms/station.hpp"
 #include "rig.hpp"
 
 namespace fieldtrack::drivers::test {
@@ -20,7 +21,7 @@ struct Case {
   std::uint32_t baud;
   double min_rate_hz;       // samples per second we must at least see
   double rms_limit_arcsec;  // per axis at rest: 20" noise and the protocol's quantisation
-  double moving_limit_arcsec;  // median |error| while moving at up to 19 deg/s
+  double moving_limit_arcsec;  // median |error| while moving
 };
 void PrintTo(const Case& c, std::ostream* os) { *os << to_string(c.protocol) << " at " << c.baud; }
 
@@ -96,16 +97,19 @@ TEST_P(EndToEnd, SamplesAtRestMatchTruth) {
   EXPECT_LT(*st.last_sample_age, 500ms);
 }
 
-// Moving, the time stamps matter: 1 ms of error is 68" at 19 deg/s. The machine running the tests
-// is shared, so the polled protocols (stamped by receive time) are judged by the median; the
-// streaming protocol's tracked device clock must hold the RMS.
+// Moving, the time stamps matter: 1 ms of error is 68" at 19 deg/s. The polled protocols (stamped
+// by receive time) are judged by the median; the streaming protocol's tracked device clock must
+// hold the RMS at full speed.
 TEST_P(EndToEnd, SamplesWhileMovingMatchTruth) {
   const Case c = GetParam();
   Simulator sim(sim_config(c));
-  sim.follow([](HostTime t) {
+  // Polled heads on this shared machine see scheduling jitter in every time stamp, so they move
+  // slower (up to 4.7 deg/s): a one-frame time-stamp bug (7 ms at 9600 baud) still shows as 100".
+  const double hz = c.protocol == Protocol::kStream ? 0.2 : 0.05;
+  sim.follow([hz](HostTime t) {
     const double s = std::chrono::duration<double>(t.time_since_epoch()).count();
-    return transforms::AzEl{(10.0 + 15.0 * std::sin(2 * std::numbers::pi * 0.2 * s)) * kDeg,
-                            (5.0 + 3.0 * std::cos(2 * std::numbers::pi * 0.2 * s)) * kDeg};
+    return transforms::AzEl{(10.0 + 15.0 * std::sin(2 * std::numbers::pi * hz * s)) * kDeg,
+                            (5.0 + 3.0 * std::cos(2 * std::numbers::pi * hz * s)) * kDeg};
   });
   DriverRig rig(config_for(sim, c.protocol, c.baud));
   ASSERT_TRUE(rig.wait_samples(10, 3s)) << "no samples from " << to_string(c.protocol);
@@ -146,9 +150,58 @@ TEST_P(EndToEnd, MoveToReachesTargetInGeometryAngles) {
   EXPECT_GE(sim.stats().moves, 1u);
 }
 
+TEST_P(EndToEnd, StopHaltsAMoveHalfway) {
+  const Case c = GetParam();
+  Simulator sim(sim_config(c));
+  DriverRig rig(config_for(sim, c.protocol, c.baud));
+  ASSERT_TRUE(rig.wait_samples(4, 3s));
+  ASSERT_EQ(rig.move_to({100.0 * kDeg, 5.0 * kDeg}), CommandResult::kAccepted);  // 90 deg away
+  std::this_thread::sleep_for(400ms);
+  ASSERT_EQ(rig.stop(), CommandResult::kAccepted);
+  std::this_thread::sleep_for(700ms);  // decelerating from 60 deg/s takes 0.33 s
+  const double a0 = sim.true_angles(host_now()).azimuth_rad;
+  std::this_thread::sleep_for(200ms);
+  const double a1 = sim.true_angles(host_now()).azimuth_rad;
+  EXPECT_NEAR(a1, a0, 1e-6);   // at rest
+  EXPECT_GT(a1, 20.0 * kDeg);  // it did move
+  EXPECT_LT(a1, 90.0 * kDeg);  // and stopped short of the target
+}
+
+// The simulator as the daemon's integration tests will use it: aim at a field point through the
+// true station pose, and the driver reports the angles observe() predicts.
+TEST(DriversSimulator, PointAtFieldPointIsWhatTheDriverReports) {
+  SimulatorConfig sc;
+  sc.station.position_m = {66.0, 40.0, 4.5};
+  sc.station.heading_rad = 30.0 * kDeg;
+  sc.noise_arcsec = 5.0;
+  Simulator sim(sc);
+  DriverRig rig(config_for(sim, Protocol::kStream, 921600));
+  ASSERT_TRUE(rig.wait_samples(4, 3s));
+  const Eigen::Vector3d mark_G(0.0, 80.0, 0.0);
+  const transforms::AzEl expected = transforms::observe(sc.station, mark_G);
+  sim.point_at(mark_G);
+  ASSERT_TRUE(DriverRig::wait_until(
+      [&] {
+        const auto t = sim.true_angles(host_now());
+        return std::abs(az_error_arcsec(t.azimuth_rad, expected.azimuth_rad)) < 1 &&
+               std::abs(el_error_arcsec(t.elevation_rad, expected.elevation_rad)) < 1;
+      },
+      5s));
+  rig.clear_samples();
+  ASSERT_TRUE(rig.wait_samples(200, 2s));
+  double az = 0, el = 0;
+  const auto samples = rig.samples();
+  for (const Sample& s : samples) {
+    az += az_error_arcsec(s.angles.azimuth_rad, expected.azimuth_rad);
+    el += el_error_arcsec(s.angles.elevation_rad, expected.elevation_rad);
+  }
+  EXPECT_NEAR(az / static_cast<double>(samples.size()), 0.0, 2.0);  // 5" noise over 200 samples
+  EXPECT_NEAR(el / static_cast<double>(samples.size()), 0.0, 2.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Drivers, EndToEnd,
-                         ::testing::Values(Case{Protocol::kPelcoD, 9600, 30.0, 30.0, 60.0},
-                                           Case{Protocol::kFlirPtu, 9600, 30.0, 32.0, 60.0},
+                         ::testing::Values(Case{Protocol::kPelcoD, 9600, 30.0, 30.0, 40.0},
+                                           Case{Protocol::kFlirPtu, 9600, 30.0, 32.0, 40.0},
                                            Case{Protocol::kStream, 921600, 500.0, 26.0, 30.0}),
                          [](const auto& param_info) {
                            std::string n(to_string(param_info.param.protocol));

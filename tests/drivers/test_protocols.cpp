@@ -6,7 +6,10 @@
 #include <functional>
 #include <vector>
 
+#include <boost/asio/io_context.hpp>
+
 #include "fieldtrack/drivers/config.hpp"
+#include "fieldtrack/drivers/driver.hpp"
 #include "flir_ptu.hpp"
 #include "pelco_d.hpp"
 #include "stream_protocol.hpp"
@@ -242,6 +245,19 @@ TEST(DriversConfig, ValidateNamesTheField) {
   }
   EXPECT_EQ(protocol_from_string("flir-ptu"), Protocol::kFlirPtu);
   EXPECT_FALSE(protocol_from_string("nmea").has_value());
+}
+
+TEST(DriversConfig, DriverRefusesAnInvalidConfig) {
+  boost::asio::io_context io;
+  DriverConfig c;
+  c.serial.device_path = "/dev/null";
+  c.serial.baud = 1234;
+  try {
+    Driver d(io, c, [](const Sample&) {});
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("driver config: serial.baud: expected one of 2400..921600", 0), 0u) << e.what();
+  }
 }
 
 TEST(DriversConfig, CharacterTime) {
