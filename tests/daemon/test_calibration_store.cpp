@@ -19,7 +19,6 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -209,7 +208,10 @@ TEST(CalibrationStore, RoundTripIsBitExactAcrossReopen) {
     return result.value();
   }();
   EXPECT_EQ(committed.seq, 1u);
-  EXPECT_TRUE(std::regex_match(committed.record.id, std::regex(R"(cal-20251213T114502Z-[0-9a-f]{4})")))
+  const std::string id_prefix = "cal-20251213T114502Z-";  // then 4 hex digits
+  EXPECT_EQ(committed.record.id.rfind(id_prefix, 0), 0u) << committed.record.id;
+  EXPECT_EQ(committed.record.id.size(), id_prefix.size() + 4) << committed.record.id;
+  EXPECT_EQ(committed.record.id.find_first_not_of("0123456789abcdef", id_prefix.size()), std::string::npos)
       << committed.record.id;
   EXPECT_EQ(committed.file, state / "calibrations" / ("00000001-" + committed.record.id + ".json"));
   EXPECT_EQ(permissions(state), 0750u);
@@ -525,6 +527,40 @@ TEST(CalibrationStore, IoErrorsComeBackAsResultsWithErrnoText) {
 
 // ---- Crash safety ----
 
+// Every state an interrupted commit can leave, built by hand: the temp file holding any prefix of
+// the new record (killed before the rename) must be removed at open and the old record loaded; and
+// no proper prefix of a record file decodes, so not even a torn file under a record's name (which
+// this store never writes) could be half-read.
+TEST(CalibrationStoreCrash, EveryInterruptedStateLoadsAWholeRecord) {
+  TempDir tmp;
+  {
+    CalibrationStore store(tmp.path());
+    ASSERT_TRUE(store.commit(make_record(1)));
+  }
+  CalibrationRecord next = make_record(2);
+  next.id = "cal-next";
+  const auto encoded = encode_calibration(next);
+  ASSERT_TRUE(encoded) << encoded.error().reason;
+  const std::string& text = encoded.value();
+  ASSERT_EQ(text.back(), '\n');
+
+  for (std::size_t length = 0; length < text.size(); ++length) {
+    const auto prefix = decode_calibration(std::string_view(text).substr(0, length));
+    ASSERT_EQ(prefix.ok(), length == text.size() - 1) << "prefix of " << length << " of " << text.size();
+  }
+  const fs::path temp = tmp.path() / "calibrations" / ".00000002-cal-next.json.tmp";
+  for (std::size_t length = 0; length <= text.size(); length += length + 64 < text.size() ? 61 : 1) {
+    write_text(temp, std::string_view(text).substr(0, length));
+    CalibrationStore store(tmp.path());
+    ASSERT_EQ(store.counters().stale_temp_removed, 1u) << length;
+    ASSERT_FALSE(fs::exists(temp));
+    const auto latest = store.latest();
+    ASSERT_TRUE(latest.calibration) << length;
+    ASSERT_EQ(latest.calibration->record.note, "1") << length;
+    ASSERT_TRUE(latest.rejected.empty()) << latest.rejected.front().reason;
+  }
+}
+
 // The child: opens the store, continues the sequence from the newest record and commits record
 // k + 1, k + 2, ... until killed, writing each k to \p report_fd once its commit has returned.
 [[noreturn]] void run_writer(const fs::path& state_dir, int report_fd) {
@@ -556,20 +592,28 @@ int read_reports(int fd, int last, bool wait_for_one) {
   return last;
 }
 
-// SIGKILL from outside tests the atomicity of the commit: the kernel finishes or drops each system
-// call whole, so this shows the rename protocol never exposes a partial file. It cannot cut power
-// (the page cache outlives the process); the fsyncs, which the code does and this cannot observe,
-// make the same hold across a power cut.
+// SIGKILL from outside tests the atomicity of the rename protocol: a killed writer has done some
+// prefix of its system calls, and whichever prefix it was, the newest record must be the old or the
+// new one, whole. It cannot cut power (the page cache outlives the process); the fsyncs, which the
+// code does and this cannot observe, make the same hold across a power cut. Nor would it reliably
+// catch a store that wrote in place: one write(2) of a few kB is not interrupted by SIGKILL, so the
+// torn file would need a kill inside microseconds. EveryInterruptedStateLoadsAWholeRecord covers
+// those states deterministically.
 TEST(CalibrationStoreCrash, SigkillDuringCommitsLeavesTheOldOrTheNewRecord) {
   TempDir tmp;
   const fs::path state = tmp.path() / "state";
   std::mt19937 rng(20261213);
   std::uniform_int_distribution<int> delay_us(0, 3000);
-  constexpr int kIterations = 150;
+  // At least 100 kills; more while the loop is under 5 s (fsync speed varies a lot between disks).
+  constexpr int kMinIterations = 100;
+  constexpr int kMaxIterations = 200;
+  constexpr auto kBudget = std::chrono::seconds(5);
   int last_k = 0;
   int kills_mid_write = 0, kills_after_rename = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < kIterations; ++i) {
+  int i = 0;
+  for (; i < kMinIterations || (i < kMaxIterations && std::chrono::steady_clock::now() - start < kBudget);
+       ++i) {
     SCOPED_TRACE("iteration " + std::to_string(i));
     int pipe_fds[2];
     ASSERT_EQ(::pipe2(pipe_fds, O_CLOEXEC), 0);
@@ -606,8 +650,8 @@ TEST(CalibrationStoreCrash, SigkillDuringCommitsLeavesTheOldOrTheNewRecord) {
     last_k = k;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("kill loop: %d kills in %.1f s, %d left a temp file, %d came after the rename; %d records\n",
-              kIterations, seconds, kills_mid_write, kills_after_rename, last_k);
+  std::printf("kill loop: %d kills in %.1f s, %d left a temp file, %d came after the rename; %d records\n", i,
+              seconds, kills_mid_write, kills_after_rename, last_k);
   EXPECT_GT(kills_mid_write, 0) << "no kill landed inside a commit: the loop tested nothing";
 }
 
