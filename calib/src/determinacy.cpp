@@ -35,13 +35,13 @@ Determinacy analyse_normal(const NormalMatrix& normal, double sigma_rad, double 
   const StateVector scale = normal.diagonal().cwiseSqrt().cwiseInverse();
   const NormalMatrix scaled = scale.asDiagonal() * normal * scale.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<NormalMatrix> eigen(scaled);
-  const StateVector lambda = eigen.eigenvalues();  // ascending
+  const StateVector& lambda = eigen.eigenvalues();  // ascending
   int weakest = 0;
   eigen.eigenvectors().col(0).cwiseAbs().maxCoeff(&weakest);
   out.param = weakest;
   if (eigen.info() != Eigen::Success || !(lambda(0) > kSingularRatio * lambda(n - 1))) return out;
 
-  const NormalMatrix V = eigen.eigenvectors();
+  const NormalMatrix& V = eigen.eigenvectors();
   out.covariance = sigma_rad * sigma_rad * scale.asDiagonal() *
                    (V * lambda.cwiseInverse().asDiagonal() * V.transpose()) * scale.asDiagonal();
   out.param_sigma = std::sqrt(out.covariance(weakest, weakest));

@@ -10,15 +10,19 @@ std::string format(const char* fmt, ...) {
   char buffer[512];
   va_list args;
   va_start(args, fmt);
+  va_list again;  // a second pass for texts longer than the buffer
+  va_copy(again, args);
   const int n = std::vsnprintf(buffer, sizeof buffer, fmt, args);
   va_end(args);
-  if (n < 0) return {};
-  if (static_cast<size_t>(n) < sizeof buffer) return std::string(buffer, static_cast<size_t>(n));
-  std::string out(static_cast<size_t>(n) + 1, '\0');
-  va_start(args, fmt);
-  std::vsnprintf(out.data(), out.size(), fmt, args);
-  va_end(args);
-  out.resize(static_cast<size_t>(n));
+  std::string out;
+  if (n >= 0 && static_cast<size_t>(n) < sizeof buffer) {
+    out.assign(buffer, static_cast<size_t>(n));
+  } else if (n >= 0) {
+    out.resize(static_cast<size_t>(n) + 1);
+    std::vsnprintf(out.data(), out.size(), fmt, again);
+    out.resize(static_cast<size_t>(n));
+  }
+  va_end(again);
   return out;
 }
 
