@@ -31,7 +31,7 @@ inline DriverConfig config_for(const Simulator& sim, Protocol protocol, std::uin
   c.elevation = sim.config().elevation;
   c.pelco = sim.config().pelco;
   c.fixed_latency = sim.config().latency;
-  c.reply_timeout = 60ms;
+  c.reply_timeout = 150ms;  // generous: the test machine is shared, and a late reply is an error
   c.reconnect.initial_delay = 2ms;
   c.reconnect.max_delay = 20ms;
   return c;

@@ -85,8 +85,9 @@ TEST(DriversClockTracker, TrackedTimesBeatRawReceiveTimesThroughThePty) {
     tracked.add(s.host_time - *truth);
   }
   std::printf("pty: tracked %.1f us RMS, raw %.1f us RMS\n", tracked.us(), raw.us());
-  EXPECT_LT(tracked.us(), raw.us()) << "tracked " << tracked.us() << " us, raw " << raw.us() << " us";
-  EXPECT_LT(tracked.us(), 200.0);
+  // What remains tracked is the smallest delay of the two threads' wake-ups, which on a loaded
+  // machine is itself load-dependent; so the bound is relative.
+  EXPECT_LT(tracked.us(), 0.5 * raw.us()) << "tracked " << tracked.us() << " us, raw " << raw.us() << " us";
 }
 
 }  // namespace

@@ -187,6 +187,7 @@ TEST(DriversSimulator, PointAtFieldPointIsWhatTheDriverReports) {
                std::abs(el_error_arcsec(t.elevation_rad, expected.elevation_rad)) < 1;
       },
       5s));
+  std::this_thread::sleep_for(1s);  // settled, not passing through
   rig.clear_samples();
   ASSERT_TRUE(rig.wait_samples(200, 2s));
   double az = 0, el = 0;
