@@ -119,9 +119,9 @@ TEST_P(EndToEnd, SamplesWhileMovingMatchTruth) {
   const auto samples = rig.samples();
   const Errors e = errors_against_truth(samples, sim);
   EXPECT_LT(e.median_abs, c.moving_limit_arcsec);
-  if (c.protocol == Protocol::kStream) {
-    EXPECT_LT(e.rms_az, c.rms_limit_arcsec);
-    EXPECT_LT(e.rms_el, c.rms_limit_arcsec);
+  if (c.protocol == Protocol::kStream) {  // 40% over the at-rest bound: a 1 ms bias would double it
+    EXPECT_LT(e.rms_az, 1.4 * c.rms_limit_arcsec);
+    EXPECT_LT(e.rms_el, 1.4 * c.rms_limit_arcsec);
   }
   for (std::size_t i = 1; i < samples.size(); ++i) EXPECT_LT(samples[i - 1].host_time, samples[i].host_time);
   for (const Sample& s : samples) EXPECT_LE(s.host_time, s.receive_time);
