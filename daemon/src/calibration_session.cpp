@@ -199,8 +199,10 @@ struct CalibrationSession::Impl {
     p.stationary_required = config.stationary_time;
     p.samples_averaged = t.samples_averaged();
     p.samples_required = config.average_samples;
-    p.azimuth_motion_arcsec = rad_to_arcsec(t.azimuth_motion_rad());
-    p.elevation_motion_arcsec = rad_to_arcsec(t.elevation_motion_rad());
+    if (const double az = t.azimuth_motion_rad(), el = t.elevation_motion_rad(); std::isfinite(az + el)) {
+      p.azimuth_motion_arcsec = rad_to_arcsec(az);
+      p.elevation_motion_arcsec = rad_to_arcsec(el);
+    }
     p.restarts = t.restarts();
     p.elapsed = std::chrono::duration_cast<milliseconds>(t.elapsed());
     p.timeout = std::chrono::duration_cast<milliseconds>(t.settings().timeout);

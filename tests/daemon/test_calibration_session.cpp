@@ -238,6 +238,14 @@ TEST(StationarityTimeout, ACreepingTurntableTimesOutNamingItsMotion) {
   // 36″/s of creep: the four 0.25 s block means of the last second span 36 × 0.75 = 27″.
   const Motion creep{{0.1, -0.05}, {0.1, -0.05}, 0ns, 36.0};
   ASSERT_TRUE(session.begin_sight("B", std::nullopt, kT0));
+  ASSERT_FALSE(feed(session, stream, creep, kT0, 30s));
+  const auto progress = session.progress();
+  ASSERT_TRUE(progress && progress->azimuth_motion_arcsec && progress->elevation_motion_arcsec);
+  EXPECT_EQ(progress->phase, SightPhase::settling);
+  EXPECT_LT(progress->stationary_for, progress->stationary_required);
+  EXPECT_NEAR(*progress->azimuth_motion_arcsec, 27.0, 4 * kNoiseArcsec / std::sqrt(50.0));
+  EXPECT_LT(*progress->elevation_motion_arcsec, 10.0);
+  EXPECT_EQ(progress->elapsed, 30s);
   const SightFailed f = failed(feed(session, stream, creep, kT0));
   EXPECT_EQ(f.code, SightFailureCode::timeout);
   EXPECT_EQ(f.point_id, "B");

@@ -126,9 +126,9 @@ struct SightProgress {
   std::chrono::milliseconds stationary_required{0};
   int samples_averaged = 0;  ///< averaging: n of samples_required
   int samples_required = 0;
-  /// Span of the block means over the last stationary_time (NaN until one is complete).
-  double azimuth_motion_arcsec = 0.0;
-  double elevation_motion_arcsec = 0.0;
+  /// Span of the block means over the last stationary_time; empty until two blocks are complete.
+  std::optional<double> azimuth_motion_arcsec;
+  std::optional<double> elevation_motion_arcsec;
   int restarts = 0;                      ///< averaging restarted because the turntable moved
   std::chrono::milliseconds elapsed{0};  ///< since the sight began, to the latest sample or poll
   std::chrono::milliseconds timeout{0};
