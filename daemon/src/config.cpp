@@ -34,11 +34,12 @@ using Fields = std::vector<Field<T>>;
 template <typename T>
 void read_object(const Json& value, const std::string& path, T& out, const Fields<T>& fields) {
   json::expect_object(value, path.empty() ? "config" : path);
-  for (const auto& [key, member] : value.items()) {
+  for (auto member = value.begin(); member != value.end(); ++member) {
+    const std::string& key = member.key();
     const auto it =
         std::find_if(fields.begin(), fields.end(), [&](const Field<T>& f) { return f.name == key; });
     if (it == fields.end()) throw json::FieldError(json::join(path, key) + ": unknown key");
-    it->read(member, json::join(path, key), out);
+    it->read(*member, json::join(path, key), out);
   }
 }
 

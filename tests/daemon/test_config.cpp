@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <regex>
 #include <set>
 
 #include "config.hpp"
@@ -124,10 +123,11 @@ TEST(ConfigDocs, ListExactlyTheKeysTheParserAccepts) {
   std::ifstream docs(FIELDTRACK_SOURCE_DIR "/docs/config.md");
   ASSERT_TRUE(docs);
   std::set<std::string> documented;
-  const std::regex row(R"(^\| `([a-z_.\[\]]+)` \|)");
+  // A key row starts "| `key` |" (no <regex>: GCC 12 warns inside it under the sanitizers).
   for (std::string line; std::getline(docs, line);) {
-    std::smatch m;
-    if (std::regex_search(line, m, row)) documented.insert(m[1]);
+    if (line.rfind("| `", 0) != 0) continue;
+    const auto end = line.find("` |", 3);
+    if (end != std::string::npos) documented.insert(line.substr(3, end - 3));
   }
   const auto keys = config_keys();
   const std::set<std::string> accepted(keys.begin(), keys.end());
