@@ -146,7 +146,7 @@ StoreResult<std::string> read_file(const fs::path& path) {
 
 }  // namespace
 
-CalibrationStore::CalibrationStore(fs::path state_dir) : dir_(state_dir / "calibrations") {
+CalibrationStore::CalibrationStore(const fs::path& state_dir) : dir_(state_dir / "calibrations") {
   make_directory(state_dir);
   make_directory(dir_);
   remove_stale_temp_files();

@@ -30,7 +30,7 @@ using Socket = boost::asio::local::stream_protocol::socket;
 
 namespace {
 
-constexpr std::size_t kReadChunk = 16 * 1024;
+constexpr std::size_t kReadChunk = std::size_t{16} * 1024;
 constexpr std::size_t kMaxGather = 64;  // queued lines handed to one write
 constexpr mode_t kDirectoryMode = 0750;
 constexpr mode_t kSocketMode = 0660;
@@ -154,7 +154,7 @@ std::optional<std::string> ControlConfig::validate(std::string_view path) const 
     if (allowed_gids[i] == static_cast<gid_t>(-1))
       return range_error(path, json::index("allowed_gids", i), "a gid", std::to_string(allowed_gids[i]));
   }
-  if (max_request_bytes < 256 || max_request_bytes > 16 * 1024 * 1024)
+  if (max_request_bytes < 256 || max_request_bytes > std::size_t{16} * 1024 * 1024)
     return range_error(path, "max_request_bytes", "256..16777216", std::to_string(max_request_bytes));
   if (max_depth < 2 || max_depth > 64)
     return range_error(path, "max_depth", "2..64", std::to_string(max_depth));
@@ -352,7 +352,7 @@ class ControlConnection final : public ReplySink, public std::enable_shared_from
     dispatch(std::get<control::Request>(std::move(decoded)));
   }
 
-  void dispatch(control::Request request) {
+  void dispatch(const control::Request& request) {
     std::string key = request.id.dump();
     if (in_flight_.count(key) != 0) {
       return send_error(request.id, ErrorCode::bad_request,
@@ -504,7 +504,10 @@ ControlServer::ControlServer(boost::asio::io_context& io, const ControlConfig& c
 }
 
 ControlServer::~ControlServer() {
-  close();
+  try {
+    close();
+  } catch (...) {  // a destructor must not throw; close() only fails when the process is already dying
+  }
 }
 
 void ControlServer::close() {

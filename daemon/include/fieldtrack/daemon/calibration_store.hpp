@@ -75,7 +75,7 @@ class CalibrationStore {
   /// \brief Opens the store in \p state_dir, creating it and its `calibrations` directory (mode 0750)
   /// if missing, and removes temporary files a crash left behind.
   /// \throw std::runtime_error naming the directory and the errno text if it cannot be made or read.
-  explicit CalibrationStore(std::filesystem::path state_dir);
+  explicit CalibrationStore(const std::filesystem::path& state_dir);
 
   /// \brief Makes \p record the newest. An empty id is assigned (make_calibration_id), an unset
   /// created time becomes now; a given id must be valid and new to the store. The record must
