@@ -24,7 +24,8 @@ constexpr int kFrames = 10000;
 std::vector<std::uint8_t> pelco_stream() {
   std::vector<std::uint8_t> out;
   for (int i = 0; i < kFrames; ++i) {
-    const auto f = pelco::encode(1, 0, i % 2 ? pelco::kReplyTilt : pelco::kReplyPan, static_cast<std::uint16_t>(i % 36000));
+    const auto f = pelco::encode(1, 0, i % 2 ? pelco::kReplyTilt : pelco::kReplyPan,
+                                 static_cast<std::uint16_t>(i % 36000));
     out.insert(out.end(), f.begin(), f.end());
   }
   return out;
@@ -32,16 +33,18 @@ std::vector<std::uint8_t> pelco_stream() {
 
 std::vector<std::uint8_t> flir_stream() {
   std::string s;
-  for (int i = 0; i < kFrames; ++i) s += "* " + std::to_string(i % 2 ? -1234 - i % 977 : 3000 + i % 811) + "\r\n";
+  for (int i = 0; i < kFrames; ++i)
+    s += "* " + std::to_string(i % 2 ? -1234 - i % 977 : 3000 + i % 811) + "\r\n";
   return {s.begin(), s.end()};
 }
 
 std::vector<std::uint8_t> stream_stream() {
   std::vector<std::uint8_t> out;
   for (int i = 0; i < kFrames; ++i) {
-    stream::encode_into(stream::SampleMsg{static_cast<std::uint32_t>(i), 1000ull * static_cast<std::uint64_t>(i),
-                                          0x12345678u * static_cast<std::uint32_t>(i), -i * 1000, 0x8000},
-                        out);
+    stream::encode_into(
+        stream::SampleMsg{static_cast<std::uint32_t>(i), 1000ull * static_cast<std::uint64_t>(i),
+                          0x12345678u * static_cast<std::uint32_t>(i), -i * 1000, 0x8000},
+        out);
   }
   return out;
 }
@@ -64,9 +67,15 @@ void run_parser(benchmark::State& state, const std::vector<std::uint8_t>& bytes)
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes.size()));
 }
 
-void BM_PelcoDParse(benchmark::State& state) { run_parser<pelco::Parser>(state, pelco_stream()); }
-void BM_FlirPtuParse(benchmark::State& state) { run_parser<flir::ReplyParser>(state, flir_stream()); }
-void BM_StreamParse(benchmark::State& state) { run_parser<stream::Parser>(state, stream_stream()); }
+void BM_PelcoDParse(benchmark::State& state) {
+  run_parser<pelco::Parser>(state, pelco_stream());
+}
+void BM_FlirPtuParse(benchmark::State& state) {
+  run_parser<flir::ReplyParser>(state, flir_stream());
+}
+void BM_StreamParse(benchmark::State& state) {
+  run_parser<stream::Parser>(state, stream_stream());
+}
 BENCHMARK(BM_PelcoDParse);
 BENCHMARK(BM_FlirPtuParse);
 BENCHMARK(BM_StreamParse);
@@ -139,8 +148,19 @@ void BM_PolledRate(benchmark::State& state) {
   state.counters["nominal_per_s"] = driver.capabilities().nominal_rate_hz;
   driver.shutdown();
 }
-BENCHMARK(BM_PolledRate<Protocol::kPelcoD>)->Arg(2400)->Arg(9600)->Arg(38400)->Arg(115200)->Iterations(1)->Unit(benchmark::kSecond);
-BENCHMARK(BM_PolledRate<Protocol::kFlirPtu>)->Arg(9600)->Arg(38400)->Arg(115200)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_PolledRate<Protocol::kPelcoD>)
+    ->Arg(2400)
+    ->Arg(9600)
+    ->Arg(38400)
+    ->Arg(115200)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
+BENCHMARK(BM_PolledRate<Protocol::kFlirPtu>)
+    ->Arg(9600)
+    ->Arg(38400)
+    ->Arg(115200)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -49,7 +49,8 @@ std::chrono::nanoseconds ClockTracker::update(std::chrono::nanoseconds device_ti
   if (started_) {
     const auto predicted = map(device_time);
     const auto miss = host_observed - predicted;
-    if (device_time < last_device_ || miss > std::chrono::seconds(1) || miss < -std::chrono::seconds(1)) reset();
+    if (device_time < last_device_ || miss > std::chrono::seconds(1) || miss < -std::chrono::seconds(1))
+      reset();
   }
   if (!started_) {
     started_ = true;

@@ -20,7 +20,8 @@ class ClockTracker {
 
   /// \brief Feeds one observation; returns the host time (same clock as \p host_observed) mapped
   /// from \p device_time.
-  std::chrono::nanoseconds update(std::chrono::nanoseconds device_time, std::chrono::nanoseconds host_observed);
+  std::chrono::nanoseconds update(std::chrono::nanoseconds device_time,
+                                  std::chrono::nanoseconds host_observed);
   /// \brief Host time for a device time under the current fit (no update).
   std::chrono::nanoseconds map(std::chrono::nanoseconds device_time) const;
   void reset();

@@ -9,7 +9,8 @@
 namespace fieldtrack::drivers {
 namespace {
 
-constexpr std::array<std::uint32_t, 10> kBauds{2400, 4800, 9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600};
+constexpr std::array<std::uint32_t, 10> kBauds{2400,  4800,   9600,   19200,  38400,
+                                               57600, 115200, 230400, 460800, 921600};
 
 template <class T>
 std::string got(std::string_view field, std::string_view expected, const T& value) {
@@ -22,9 +23,12 @@ std::string got(std::string_view field, std::string_view expected, const T& valu
 
 std::string_view to_string(Protocol protocol) {
   switch (protocol) {
-    case Protocol::kPelcoD: return "pelco-d";
-    case Protocol::kFlirPtu: return "flir-ptu";
-    case Protocol::kStream: return "stream";
+    case Protocol::kPelcoD:
+      return "pelco-d";
+    case Protocol::kFlirPtu:
+      return "flir-ptu";
+    case Protocol::kStream:
+      return "stream";
   }
   return "?";
 }
@@ -42,10 +46,13 @@ std::chrono::nanoseconds SerialConfig::character_time() const {
 }
 
 std::optional<std::string> SerialConfig::validate() const {
-  if (device_path.empty()) return "serial.device_path: expected a path (e.g. /dev/serial/by-id/...), got \"\"";
+  if (device_path.empty())
+    return "serial.device_path: expected a path (e.g. /dev/serial/by-id/...), got \"\"";
   if (std::find(kBauds.begin(), kBauds.end(), baud) == kBauds.end())
-    return got("serial.baud", "one of 2400..921600 (2400, 4800, 9600, 19200, 38400, 57600, 115200, 230400, "
-                              "460800, 921600)", baud);
+    return got("serial.baud",
+               "one of 2400..921600 (2400, 4800, 9600, 19200, 38400, 57600, 115200, 230400, "
+               "460800, 921600)",
+               baud);
   if (stop_bits != 1 && stop_bits != 2) return got("serial.stop_bits", "1 or 2", stop_bits);
   return std::nullopt;
 }
@@ -74,7 +81,8 @@ std::optional<std::string> PelcoConfig::validate() const {
 }
 
 std::optional<std::string> StreamConfig::validate() const {
-  if (window.count() < 10 || window.count() > 10000) return got("stream.window_ms", "10..10000", window.count());
+  if (window.count() < 10 || window.count() > 10000)
+    return got("stream.window_ms", "10..10000", window.count());
   if (windows < 2 || windows > 1000) return got("stream.windows", "2..1000", windows);
   return std::nullopt;
 }

@@ -3,12 +3,12 @@
 // the boundary, and nowhere else); delivers samples on the io_context thread.
 #include "fieldtrack/drivers/driver.hpp"
 
+#include <spdlog/spdlog.h>
+#include <algorithm>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <algorithm>
 #include <cmath>
 #include <deque>
-#include <spdlog/spdlog.h>
 #include <stdexcept>
 
 #include "serial_transport.hpp"
@@ -26,9 +26,12 @@ double wrap_pi(double a) {
 
 std::unique_ptr<Session> make_session(const DriverConfig& c, SessionHost& host) {
   switch (c.protocol) {
-    case Protocol::kPelcoD: return make_pelco_session(c, host);
-    case Protocol::kFlirPtu: return make_flir_session(c, host);
-    case Protocol::kStream: return make_stream_session(c, host);
+    case Protocol::kPelcoD:
+      return make_pelco_session(c, host);
+    case Protocol::kFlirPtu:
+      return make_flir_session(c, host);
+    case Protocol::kStream:
+      return make_stream_session(c, host);
   }
   throw std::invalid_argument("protocol: unknown");
 }
@@ -131,7 +134,8 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
     Sample s;
     s.angles.azimuth_rad =
         wrap_pi(azimuth_sign_ * (raw.azimuth_deg - config_.azimuth.zero_offset_deg) * kRadPerDeg);
-    s.angles.elevation_rad = config_.elevation.sign * (raw.elevation_deg - config_.elevation.zero_offset_deg) * kRadPerDeg;
+    s.angles.elevation_rad =
+        config_.elevation.sign * (raw.elevation_deg - config_.elevation.zero_offset_deg) * kRadPerDeg;
     s.host_time = to_host_time(raw.latched);
     s.receive_time = to_host_time(raw.received);
     s.device_time = raw.device_time;
@@ -139,7 +143,8 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
     s.status_bits = raw.status_bits;
     ++counters_.samples;
     recent_.push_back(raw.received);
-    while (recent_.size() > 2 && recent_.back() - recent_.front() > std::chrono::seconds(1)) recent_.pop_front();
+    while (recent_.size() > 2 && recent_.back() - recent_.front() > std::chrono::seconds(1))
+      recent_.pop_front();
     if (on_sample_) on_sample_(s);
   }
 
@@ -224,17 +229,34 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
   std::string last_error_;
 };
 
-Driver::Driver(boost::asio::io_context& io, DriverConfig config, SampleCallback on_sample, StateCallback on_state)
+Driver::Driver(boost::asio::io_context& io, DriverConfig config, SampleCallback on_sample,
+               StateCallback on_state)
     : impl_(std::make_shared<Impl>(io, std::move(config), std::move(on_sample), std::move(on_state))) {}
 
-Driver::~Driver() { impl_->shutdown(); }
+Driver::~Driver() {
+  impl_->shutdown();
+}
 
-void Driver::start() { impl_->start(); }
-void Driver::shutdown() { impl_->shutdown(); }
-CommandResult Driver::move_to(transforms::AzEl target) { return impl_->move_to(target); }
-CommandResult Driver::stop() { return impl_->stop(); }
-Status Driver::status() const { return impl_->status(); }
-Capabilities Driver::capabilities() const { return impl_->capabilities(); }
-const DriverConfig& Driver::config() const { return impl_->config(); }
+void Driver::start() {
+  impl_->start();
+}
+void Driver::shutdown() {
+  impl_->shutdown();
+}
+CommandResult Driver::move_to(transforms::AzEl target) {
+  return impl_->move_to(target);
+}
+CommandResult Driver::stop() {
+  return impl_->stop();
+}
+Status Driver::status() const {
+  return impl_->status();
+}
+Capabilities Driver::capabilities() const {
+  return impl_->capabilities();
+}
+const DriverConfig& Driver::config() const {
+  return impl_->config();
+}
 
 }  // namespace fieldtrack::drivers

@@ -7,8 +7,12 @@
 namespace fieldtrack::drivers::flir {
 namespace {
 
-bool is_blank(std::uint8_t c) { return c == ' ' || c == '\r' || c == '\n' || c == '\t'; }
-bool is_line_end(std::uint8_t c) { return c == '\r' || c == '\n'; }
+bool is_blank(std::uint8_t c) {
+  return c == ' ' || c == '\r' || c == '\n' || c == '\t';
+}
+bool is_line_end(std::uint8_t c) {
+  return c == '\r' || c == '\n';
+}
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && is_blank(static_cast<std::uint8_t>(s.front()))) s.remove_prefix(1);
@@ -52,8 +56,8 @@ std::optional<Reply> ReplyParser::next() {
       if (buffer_.size() < 2) return std::nullopt;
       const std::uint8_t axis = buffer_[1];
       if (axis == 'P' || axis == 'T') {  // unsolicited limit message, no line end of its own
-        Reply r{axis == 'P' ? ReplyKind::kPanLimit : ReplyKind::kTiltLimit, {},
-                buffer_.front_offset() + 2, 2};
+        Reply r{
+            axis == 'P' ? ReplyKind::kPanLimit : ReplyKind::kTiltLimit, {}, buffer_.front_offset() + 2, 2};
         buffer_.consume(2);
         ++stats_.frames_ok;
         return r;
@@ -103,8 +107,14 @@ std::optional<std::string> CommandParser::next() {
   return word;
 }
 
-std::string command(std::string_view word) { return std::string(word) + ' '; }
-std::string move_pan(long position) { return "PP" + std::to_string(position) + ' '; }
-std::string move_tilt(long position) { return "TP" + std::to_string(position) + ' '; }
+std::string command(std::string_view word) {
+  return std::string(word) + ' ';
+}
+std::string move_pan(long position) {
+  return "PP" + std::to_string(position) + ' ';
+}
+std::string move_tilt(long position) {
+  return "TP" + std::to_string(position) + ' ';
+}
 
 }  // namespace fieldtrack::drivers::flir

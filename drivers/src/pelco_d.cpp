@@ -15,8 +15,13 @@ std::uint8_t checksum(const std::uint8_t* body) {
 }  // namespace
 
 Bytes encode(std::uint8_t address, std::uint8_t cmd1, std::uint8_t cmd2, std::uint16_t data) {
-  Bytes b{kSync, address, cmd1, cmd2, static_cast<std::uint8_t>(data >> 8),
-          static_cast<std::uint8_t>(data & 0xFF), 0};
+  Bytes b{kSync,
+          address,
+          cmd1,
+          cmd2,
+          static_cast<std::uint8_t>(data >> 8),
+          static_cast<std::uint8_t>(data & 0xFF),
+          0};
   b[6] = checksum(&b[1]);
   return b;
 }
@@ -27,7 +32,9 @@ std::uint16_t pan_to_centideg(double pan_deg) {
   return static_cast<std::uint16_t>(c);
 }
 
-double pan_from_centideg(std::uint16_t centideg) { return centideg / 100.0; }
+double pan_from_centideg(std::uint16_t centideg) {
+  return centideg / 100.0;
+}
 
 std::uint16_t tilt_to_centideg(double elevation_deg) {
   const long c = std::lround(elevation_deg * 100.0);

@@ -40,9 +40,15 @@ struct Frame {
 };
 
 Bytes encode(std::uint8_t address, std::uint8_t cmd1, std::uint8_t cmd2, std::uint16_t data);
-inline Bytes query_pan(std::uint8_t address) { return encode(address, 0, kQueryPan, 0); }
-inline Bytes query_tilt(std::uint8_t address) { return encode(address, 0, kQueryTilt, 0); }
-inline Bytes stop(std::uint8_t address) { return encode(address, 0, 0, 0); }
+inline Bytes query_pan(std::uint8_t address) {
+  return encode(address, 0, kQueryPan, 0);
+}
+inline Bytes query_tilt(std::uint8_t address) {
+  return encode(address, 0, kQueryTilt, 0);
+}
+inline Bytes stop(std::uint8_t address) {
+  return encode(address, 0, 0, 0);
+}
 
 /// \brief Pan reading in 0.01 deg, [0, 36000), from degrees in the head's own direction.
 std::uint16_t pan_to_centideg(double pan_deg);

@@ -47,8 +47,10 @@ class PelcoSession final : public Session {
   }
 
   CommandResult move_to(double azimuth_deg, double elevation_deg) override {
-    if (elevation_deg > 90.0 || elevation_deg < -config_.pelco.max_down_deg) return CommandResult::kOutOfRange;
-    const auto pan = pelco::encode(config_.pelco.address, 0, pelco::kSetPan, pelco::pan_to_centideg(azimuth_deg));
+    if (elevation_deg > 90.0 || elevation_deg < -config_.pelco.max_down_deg)
+      return CommandResult::kOutOfRange;
+    const auto pan =
+        pelco::encode(config_.pelco.address, 0, pelco::kSetPan, pelco::pan_to_centideg(azimuth_deg));
     const auto tilt =
         pelco::encode(config_.pelco.address, 0, pelco::kSetTilt, pelco::tilt_to_centideg(elevation_deg));
     host_.send(pan);
@@ -67,8 +69,8 @@ class PelcoSession final : public Session {
     c.absolute_move = true;
     c.stop = true;
     c.azimuth_resolution_rad = c.elevation_resolution_rad = 0.01 * std::numbers::pi / 180.0;
-    const auto cycle = 2 * static_cast<std::int64_t>(pelco::kFrameSize) * timing_.character_time +
-                       timing_.fixed_latency;
+    const auto cycle =
+        2 * static_cast<std::int64_t>(pelco::kFrameSize) * timing_.character_time + timing_.fixed_latency;
     const auto period = std::max<std::chrono::nanoseconds>(cycle, config_.poll_period);
     c.nominal_rate_hz = 1.0 / std::chrono::duration<double>(period).count();
     return c;

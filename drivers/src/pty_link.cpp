@@ -19,7 +19,8 @@ PtyLink::PtyLink(std::string dir, std::string name) : dir_(std::move(dir)) {
     std::string tmpl = "/tmp/fieldtrack-sim-XXXXXX";
     std::vector<char> buf(tmpl.begin(), tmpl.end());
     buf.push_back('\0');
-    if (::mkdtemp(buf.data()) == nullptr) throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
+    if (::mkdtemp(buf.data()) == nullptr)
+      throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
     dir_ = buf.data();
     own_dir_ = true;
   }

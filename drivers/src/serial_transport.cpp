@@ -5,46 +5,64 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <libserial/SerialPort.h>
 #include <boost/asio/write.hpp>
 #include <cerrno>
 #include <cstring>
-#include <libserial/SerialPort.h>
 
 namespace fieldtrack::drivers {
 namespace {
 
 LibSerial::BaudRate to_libserial_baud(std::uint32_t baud) {
   switch (baud) {
-    case 2400: return LibSerial::BaudRate::BAUD_2400;
-    case 4800: return LibSerial::BaudRate::BAUD_4800;
-    case 9600: return LibSerial::BaudRate::BAUD_9600;
-    case 19200: return LibSerial::BaudRate::BAUD_19200;
-    case 38400: return LibSerial::BaudRate::BAUD_38400;
-    case 57600: return LibSerial::BaudRate::BAUD_57600;
-    case 115200: return LibSerial::BaudRate::BAUD_115200;
-    case 230400: return LibSerial::BaudRate::BAUD_230400;
-    case 460800: return LibSerial::BaudRate::BAUD_460800;
-    default: return LibSerial::BaudRate::BAUD_921600;
+    case 2400:
+      return LibSerial::BaudRate::BAUD_2400;
+    case 4800:
+      return LibSerial::BaudRate::BAUD_4800;
+    case 9600:
+      return LibSerial::BaudRate::BAUD_9600;
+    case 19200:
+      return LibSerial::BaudRate::BAUD_19200;
+    case 38400:
+      return LibSerial::BaudRate::BAUD_38400;
+    case 57600:
+      return LibSerial::BaudRate::BAUD_57600;
+    case 115200:
+      return LibSerial::BaudRate::BAUD_115200;
+    case 230400:
+      return LibSerial::BaudRate::BAUD_230400;
+    case 460800:
+      return LibSerial::BaudRate::BAUD_460800;
+    default:
+      return LibSerial::BaudRate::BAUD_921600;
   }
 }
 
 LibSerial::Parity to_libserial(Parity p) {
   switch (p) {
-    case Parity::kEven: return LibSerial::Parity::PARITY_EVEN;
-    case Parity::kOdd: return LibSerial::Parity::PARITY_ODD;
-    default: return LibSerial::Parity::PARITY_NONE;
+    case Parity::kEven:
+      return LibSerial::Parity::PARITY_EVEN;
+    case Parity::kOdd:
+      return LibSerial::Parity::PARITY_ODD;
+    default:
+      return LibSerial::Parity::PARITY_NONE;
   }
 }
 
 LibSerial::FlowControl to_libserial(FlowControl f) {
   switch (f) {
-    case FlowControl::kHardware: return LibSerial::FlowControl::FLOW_CONTROL_HARDWARE;
-    case FlowControl::kSoftware: return LibSerial::FlowControl::FLOW_CONTROL_SOFTWARE;
-    default: return LibSerial::FlowControl::FLOW_CONTROL_NONE;
+    case FlowControl::kHardware:
+      return LibSerial::FlowControl::FLOW_CONTROL_HARDWARE;
+    case FlowControl::kSoftware:
+      return LibSerial::FlowControl::FLOW_CONTROL_SOFTWARE;
+    default:
+      return LibSerial::FlowControl::FLOW_CONTROL_NONE;
   }
 }
 
-std::string errno_text(const char* what) { return std::string(what) + ": " + std::strerror(errno); }
+std::string errno_text(const char* what) {
+  return std::string(what) + ": " + std::strerror(errno);
+}
 
 // A SerialPort whose Close() failed cannot be destroyed (its destructor would abort): close its
 // descriptor ourselves and let the few bytes of the object go. Only reachable if the device
@@ -70,7 +88,8 @@ int open_serial(const SerialConfig& config, std::string& error) {
     port->SetBaudRate(to_libserial_baud(config.baud));
     port->SetCharacterSize(LibSerial::CharacterSize::CHAR_SIZE_8);
     port->SetParity(to_libserial(config.parity));
-    port->SetStopBits(config.stop_bits == 2 ? LibSerial::StopBits::STOP_BITS_2 : LibSerial::StopBits::STOP_BITS_1);
+    port->SetStopBits(config.stop_bits == 2 ? LibSerial::StopBits::STOP_BITS_2
+                                            : LibSerial::StopBits::STOP_BITS_1);
     port->SetFlowControl(to_libserial(config.flow_control));
     port->SetVMin(1);
     port->SetVTime(0);
@@ -102,7 +121,9 @@ int open_serial(const SerialConfig& config, std::string& error) {
 SerialTransport::SerialTransport(boost::asio::io_context& io, ReadHandler on_read, LossHandler on_loss)
     : descriptor_(io), on_read_(std::move(on_read)), on_loss_(std::move(on_loss)) {}
 
-SerialTransport::~SerialTransport() { close(); }
+SerialTransport::~SerialTransport() {
+  close();
+}
 
 std::optional<std::string> SerialTransport::open(const SerialConfig& config) {
   close();
@@ -137,11 +158,12 @@ void SerialTransport::lose(const std::string& reason) {
 
 void SerialTransport::start_read() {
   descriptor_.async_read_some(
-      boost::asio::buffer(read_buffer_),
-      [this, alive = std::weak_ptr<int>(alive_), gen = generation_](const boost::system::error_code& ec,
-                                                                     std::size_t n) {
+      boost::asio::buffer(read_buffer_), [this, alive = std::weak_ptr<int>(alive_), gen = generation_](
+                                             const boost::system::error_code& ec, std::size_t n) {
         if (alive.expired() || gen != generation_) return;
-        if (ec) return lose(ec == boost::asio::error::eof ? "read: end of file (device gone)" : "read: " + ec.message());
+        if (ec)
+          return lose(ec == boost::asio::error::eof ? "read: end of file (device gone)"
+                                                    : "read: " + ec.message());
         on_read_({read_buffer_.data(), n}, std::chrono::steady_clock::now());
         if (gen == generation_) start_read();
       });
@@ -159,16 +181,15 @@ void SerialTransport::write(std::span<const std::uint8_t> bytes) {
 
 void SerialTransport::start_write() {
   writing_ = true;
-  boost::asio::async_write(
-      descriptor_, boost::asio::buffer(write_queue_.front()),
-      [this, alive = std::weak_ptr<int>(alive_), gen = generation_](const boost::system::error_code& ec,
-                                                                     std::size_t) {
-        if (alive.expired() || gen != generation_) return;
-        if (ec) return lose("write: " + ec.message());
-        write_queue_.pop_front();
-        writing_ = false;
-        if (!write_queue_.empty()) start_write();
-      });
+  boost::asio::async_write(descriptor_, boost::asio::buffer(write_queue_.front()),
+                           [this, alive = std::weak_ptr<int>(alive_), gen = generation_](
+                               const boost::system::error_code& ec, std::size_t) {
+                             if (alive.expired() || gen != generation_) return;
+                             if (ec) return lose("write: " + ec.message());
+                             write_queue_.pop_front();
+                             writing_ = false;
+                             if (!write_queue_.empty()) start_write();
+                           });
 }
 
 }  // namespace fieldtrack::drivers

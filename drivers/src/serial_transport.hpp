@@ -11,9 +11,9 @@
 // as end-of-file). End-of-file or any read/write error means the device went away.
 #pragma once
 
+#include <array>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/posix/stream_descriptor.hpp>
-#include <array>
 #include <cstdint>
 #include <deque>
 #include <functional>

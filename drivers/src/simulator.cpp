@@ -84,12 +84,14 @@ class Simulator::Impl {
  public:
   explicit Impl(SimulatorConfig config)
       : config_(std::move(config)),
-        link_(config_.link_dir, config_.link_name.empty() ? default_link_name(config_.protocol) : config_.link_name),
+        link_(config_.link_dir,
+              config_.link_name.empty() ? default_link_name(config_.protocol) : config_.link_name),
         rng_(config_.seed),
         char_time_(SerialConfig{"-", config_.baud}.character_time()),
         start_(std::chrono::steady_clock::now()),
-        azimuth_sign_(config_.protocol == Protocol::kPelcoD && config_.pelco.pan_clockwise ? -config_.azimuth.sign
-                                                                                           : config_.azimuth.sign) {
+        azimuth_sign_(config_.protocol == Protocol::kPelcoD && config_.pelco.pan_clockwise
+                          ? -config_.azimuth.sign
+                          : config_.azimuth.sign) {
     az_.pos = config_.initial.azimuth_rad;
     el_.pos = config_.initial.elevation_rad;
     target_ = config_.initial;
@@ -201,8 +203,8 @@ class Simulator::Impl {
                 (ahead.elevation_rad - target.elevation_rad) / dt};
       }
       az_.step(target.azimuth_rad, rate.azimuth_rad, vmax, amax, dt, true);
-      el_.step(std::clamp(target.elevation_rad, -std::numbers::pi / 2, std::numbers::pi / 2), rate.elevation_rad,
-               vmax, amax, dt, false);
+      el_.step(std::clamp(target.elevation_rad, -std::numbers::pi / 2, std::numbers::pi / 2),
+               rate.elevation_rad, vmax, amax, dt, false);
       history_.push_back({motion_time_, az_.pos, el_.pos});
     }
     while (history_.size() > 2 && history_.back().t - history_.front().t > kHistory) history_.pop_front();
@@ -218,7 +220,8 @@ class Simulator::Impl {
                                      [](const HistoryPoint& p, SteadyTime x) { return p.t < x; });
     const HistoryPoint& b = *it;
     const HistoryPoint& a = *(it - 1);
-    const double f = std::chrono::duration<double>(t - a.t).count() / std::chrono::duration<double>(b.t - a.t).count();
+    const double f =
+        std::chrono::duration<double>(t - a.t).count() / std::chrono::duration<double>(b.t - a.t).count();
     return {a.az + f * (b.az - a.az), a.el + f * (b.el - a.el)};
   }
 
@@ -240,7 +243,8 @@ class Simulator::Impl {
   void halt() {
     trajectory_ = nullptr;
     const double amax = config_.acceleration_deg_s2 * kRadPerDeg;
-    target_ = {az_.pos + az_.vel * std::abs(az_.vel) / (2 * amax), el_.pos + el_.vel * std::abs(el_.vel) / (2 * amax)};
+    target_ = {az_.pos + az_.vel * std::abs(az_.vel) / (2 * amax),
+               el_.pos + el_.vel * std::abs(el_.vel) / (2 * amax)};
   }
 
   // A move in raw device degrees; an axis given as nullopt keeps its target.
@@ -250,7 +254,8 @@ class Simulator::Impl {
     if (raw_az_deg)
       target_.azimuth_rad = azimuth_sign_ * (*raw_az_deg - config_.azimuth.zero_offset_deg) * kRadPerDeg;
     if (raw_el_deg)
-      target_.elevation_rad = config_.elevation.sign * (*raw_el_deg - config_.elevation.zero_offset_deg) * kRadPerDeg;
+      target_.elevation_rad =
+          config_.elevation.sign * (*raw_el_deg - config_.elevation.zero_offset_deg) * kRadPerDeg;
     ++stats_.moves;
   }
 
@@ -263,8 +268,8 @@ class Simulator::Impl {
   void handle_stream(const stream::Frame& f);
   void produce(SteadyTime now);
   std::vector<std::uint8_t> encode_job(const Job& job, std::size_t& covered_begin, std::size_t& covered_end);
-  void emit(std::vector<std::uint8_t> frame, SteadyTime due, std::size_t covered_begin, std::size_t covered_end,
-            bool flir_numeric);
+  void emit(std::vector<std::uint8_t> frame, SteadyTime due, std::size_t covered_begin,
+            std::size_t covered_end, bool flir_numeric);
   void flush(SteadyTime now);
   std::optional<SteadyTime> next_wake() const;
   std::uint8_t garbage_byte();
@@ -396,9 +401,15 @@ void Simulator::Impl::handle_pelco(const pelco::Frame& f, SteadyTime arrival) {
   if (f.address != config_.pelco.address || f.cmd1 != 0) return;
   ++stats_.commands;
   switch (f.cmd2) {
-    case pelco::kQueryPan: jobs_.push_back({arrival, Job::kPelcoPan, {}}); break;
-    case pelco::kQueryTilt: jobs_.push_back({arrival, Job::kPelcoTilt, {}}); break;
-    case pelco::kSetPan: command_move(pelco::pan_from_centideg(f.data()), std::nullopt); break;
+    case pelco::kQueryPan:
+      jobs_.push_back({arrival, Job::kPelcoPan, {}});
+      break;
+    case pelco::kQueryTilt:
+      jobs_.push_back({arrival, Job::kPelcoTilt, {}});
+      break;
+    case pelco::kSetPan:
+      command_move(pelco::pan_from_centideg(f.data()), std::nullopt);
+      break;
     case pelco::kSetTilt:
       if (const auto el = pelco::tilt_from_centideg(f.data(), config_.pelco.max_down_deg))
         command_move(std::nullopt, *el);
@@ -406,7 +417,8 @@ void Simulator::Impl::handle_pelco(const pelco::Frame& f, SteadyTime arrival) {
     case 0x00:
       halt();
       break;
-    default: break;
+    default:
+      break;
   }
 }
 
@@ -439,9 +451,12 @@ void Simulator::Impl::handle_flir(const std::string& word, SteadyTime arrival) {
     const double deg = static_cast<double>(*pos) * config_.flir_resolution_arcsec / 3600.0;
     const bool pan = word[0] == 'P';
     if (pan ? std::abs(deg) > 180.0 : std::abs(deg) > 90.0)
-      return reply(pan ? "! Maximum allowable Pan position exceeded" : "! Maximum allowable Tilt position exceeded");
-    if (pan) command_move(deg, std::nullopt);
-    else command_move(std::nullopt, deg);
+      return reply(pan ? "! Maximum allowable Pan position exceeded"
+                       : "! Maximum allowable Tilt position exceeded");
+    if (pan)
+      command_move(deg, std::nullopt);
+    else
+      command_move(std::nullopt, deg);
     return reply("*");
   }
   --stats_.commands;
@@ -487,11 +502,13 @@ std::vector<std::uint8_t> Simulator::Impl::encode_job(const Job& job, std::size_
       const double elapsed_us = std::chrono::duration<double, std::micro>(job.latch - start_).count();
       stream::SampleMsg m;
       m.sequence = sequence_++;
-      m.device_time_us = static_cast<std::uint64_t>(config_.clock_offset.count()) +
-                         static_cast<std::uint64_t>(std::llround(elapsed_us * (1.0 + config_.clock_drift_ppm * 1e-6)));
+      m.device_time_us =
+          static_cast<std::uint64_t>(config_.clock_offset.count()) +
+          static_cast<std::uint64_t>(std::llround(elapsed_us * (1.0 + config_.clock_drift_ppm * 1e-6)));
       m.azimuth = stream::azimuth_from_deg(raw_az);
       m.elevation = stream::elevation_from_deg(raw_el);
-      m.status = stream::kStatusSimulated | (std::abs(az_.vel) + std::abs(el_.vel) > 1e-6 ? stream::kStatusMoving : 0);
+      m.status = stream::kStatusSimulated |
+                 (std::abs(az_.vel) + std::abs(el_.vel) > 1e-6 ? stream::kStatusMoving : 0);
       latches_.emplace_back(m.sequence, job.latch);
       while (latches_.size() > 200000) latches_.pop_front();
       std::vector<std::uint8_t> out;
@@ -504,7 +521,8 @@ std::vector<std::uint8_t> Simulator::Impl::encode_job(const Job& job, std::size_
     case Job::kPelcoTilt: {
       const bool pan = job.kind == Job::kPelcoPan;
       const auto word = pan ? pelco::pan_to_centideg(raw_az) : pelco::tilt_to_centideg(raw_el);
-      const auto b = pelco::encode(config_.pelco.address, 0, pan ? pelco::kReplyPan : pelco::kReplyTilt, word);
+      const auto b =
+          pelco::encode(config_.pelco.address, 0, pan ? pelco::kReplyPan : pelco::kReplyTilt, word);
       cb = 1;
       ce = pelco::kFrameSize;
       return {b.begin(), b.end()};
@@ -523,7 +541,8 @@ std::vector<std::uint8_t> Simulator::Impl::encode_job(const Job& job, std::size_
 std::uint8_t Simulator::Impl::garbage_byte() {
   static constexpr char kFlirNoise[] = "abcdefghijklmnopqrstuvwxyz#%&?~";
   if (config_.protocol == Protocol::kFlirPtu)
-    return static_cast<std::uint8_t>(kFlirNoise[std::uniform_int_distribution<std::size_t>(0, sizeof kFlirNoise - 2)(rng_)]);
+    return static_cast<std::uint8_t>(
+        kFlirNoise[std::uniform_int_distribution<std::size_t>(0, sizeof kFlirNoise - 2)(rng_)]);
   const std::uint8_t sync = config_.protocol == Protocol::kPelcoD ? pelco::kSync : stream::kSync0;
   std::uint8_t b;
   do b = static_cast<std::uint8_t>(std::uniform_int_distribution<int>(0, 255)(rng_));
@@ -541,7 +560,8 @@ void Simulator::Impl::emit(std::vector<std::uint8_t> frame, SteadyTime due, std:
   if (!control) {
     garbage = pending_garbage_;
     pending_garbage_ = 0;
-    if (rates_.garbage > 0 && u(rng_) < rates_.garbage) garbage += std::uniform_int_distribution<std::size_t>(1, 16)(rng_);
+    if (rates_.garbage > 0 && u(rng_) < rates_.garbage)
+      garbage += std::uniform_int_distribution<std::size_t>(1, 16)(rng_);
   }
   if (garbage > 0) {
     std::vector<std::uint8_t> g(garbage);
@@ -578,7 +598,8 @@ void Simulator::Impl::emit(std::vector<std::uint8_t> frame, SteadyTime due, std:
 }
 
 void Simulator::Impl::flush(SteadyTime now) {
-  std::stable_sort(writes_.begin(), writes_.end(), [](const Write& a, const Write& b) { return a.due < b.due; });
+  std::stable_sort(writes_.begin(), writes_.end(),
+                   [](const Write& a, const Write& b) { return a.due < b.due; });
   for (;;) {
     bool fresh = false;
     if (partial_.empty()) {
@@ -607,24 +628,56 @@ void Simulator::Impl::flush(SteadyTime now) {
 
 Simulator::Simulator(SimulatorConfig config) : impl_(std::make_unique<Impl>(std::move(config))) {}
 Simulator::~Simulator() = default;
-std::string Simulator::path() const { return impl_->path(); }
-std::string Simulator::pty_path() const { return impl_->pty_path(); }
-void Simulator::slew_to(transforms::AzEl target) { impl_->slew_to(target); }
+std::string Simulator::path() const {
+  return impl_->path();
+}
+std::string Simulator::pty_path() const {
+  return impl_->pty_path();
+}
+void Simulator::slew_to(transforms::AzEl target) {
+  impl_->slew_to(target);
+}
 void Simulator::point_at(const Eigen::Vector3d& point_G) {
   impl_->slew_to(transforms::observe(impl_->config().station, point_G));
 }
-void Simulator::follow(std::function<transforms::AzEl(HostTime)> trajectory) { impl_->follow(std::move(trajectory)); }
-void Simulator::hold() { impl_->hold(); }
-void Simulator::unplug() { impl_->set_plugged(false); }
-void Simulator::replug() { impl_->set_plugged(true); }
-bool Simulator::plugged() const { return impl_->plugged(); }
-void Simulator::inject_garbage(std::size_t bytes) { impl_->inject_garbage(bytes); }
-void Simulator::inject_split_frames(int count) { impl_->inject_split(count); }
-void Simulator::inject_corrupted_frames(int count) { impl_->inject_corrupt(count); }
-void Simulator::set_fault_rates(FaultRates rates) { impl_->set_rates(rates); }
-transforms::AzEl Simulator::true_angles(HostTime t) const { return impl_->true_angles(t); }
-std::optional<HostTime> Simulator::latch_time(std::uint32_t sequence) const { return impl_->latch_time(sequence); }
-SimulatorStats Simulator::stats() const { return impl_->stats(); }
-const SimulatorConfig& Simulator::config() const { return impl_->config(); }
+void Simulator::follow(std::function<transforms::AzEl(HostTime)> trajectory) {
+  impl_->follow(std::move(trajectory));
+}
+void Simulator::hold() {
+  impl_->hold();
+}
+void Simulator::unplug() {
+  impl_->set_plugged(false);
+}
+void Simulator::replug() {
+  impl_->set_plugged(true);
+}
+bool Simulator::plugged() const {
+  return impl_->plugged();
+}
+void Simulator::inject_garbage(std::size_t bytes) {
+  impl_->inject_garbage(bytes);
+}
+void Simulator::inject_split_frames(int count) {
+  impl_->inject_split(count);
+}
+void Simulator::inject_corrupted_frames(int count) {
+  impl_->inject_corrupt(count);
+}
+void Simulator::set_fault_rates(FaultRates rates) {
+  impl_->set_rates(rates);
+}
+transforms::AzEl Simulator::true_angles(HostTime t) const {
+  return impl_->true_angles(t);
+}
+std::optional<HostTime> Simulator::latch_time(std::uint32_t sequence) const {
+  return impl_->latch_time(sequence);
+}
+SimulatorStats Simulator::stats() const {
+  return impl_->stats();
+}
+const SimulatorConfig& Simulator::config() const {
+  return impl_->config();
+}
 
 }  // namespace fieldtrack::drivers

@@ -19,7 +19,9 @@ void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
 void put_u64(std::vector<std::uint8_t>& out, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
 }
-std::uint16_t get_u16(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | p[1] << 8); }
+std::uint16_t get_u16(const std::uint8_t* p) {
+  return static_cast<std::uint16_t>(p[0] | p[1] << 8);
+}
 std::uint32_t get_u32(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
          static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24;
@@ -42,20 +44,26 @@ void finish(std::vector<std::uint8_t>& out, std::size_t start) {
 
 std::optional<std::size_t> payload_size(std::uint8_t type) {
   switch (type) {
-    case kTypeSample: return kSamplePayload;
-    case kTypeMove: return kMovePayload;
-    case kTypeStop: return 0;
-    default: return std::nullopt;
+    case kTypeSample:
+      return kSamplePayload;
+    case kTypeMove:
+      return kMovePayload;
+    case kTypeStop:
+      return 0;
+    default:
+      return std::nullopt;
   }
 }
 
 Message decode(std::uint8_t type, const std::uint8_t* p) {
   switch (type) {
     case kTypeSample:
-      return SampleMsg{get_u32(p), get_u64(p + 4), get_u32(p + 12), static_cast<std::int32_t>(get_u32(p + 16)),
-                       get_u16(p + 20)};
-    case kTypeMove: return MoveMsg{get_u32(p), static_cast<std::int32_t>(get_u32(p + 4))};
-    default: return StopMsg{};
+      return SampleMsg{get_u32(p), get_u64(p + 4), get_u32(p + 12),
+                       static_cast<std::int32_t>(get_u32(p + 16)), get_u16(p + 20)};
+    case kTypeMove:
+      return MoveMsg{get_u32(p), static_cast<std::int32_t>(get_u32(p + 4))};
+    default:
+      return StopMsg{};
   }
 }
 
@@ -70,13 +78,18 @@ std::uint16_t crc16(std::span<const std::uint8_t> bytes) {
 std::uint32_t azimuth_from_deg(double deg) {
   double turns = std::fmod(deg / 360.0, 1.0);
   if (turns < 0) turns += 1.0;
-  return static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(turns * kCountsPerTurn)) & 0xFFFFFFFFu);
+  return static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(turns * kCountsPerTurn)) &
+                                    0xFFFFFFFFu);
 }
-double azimuth_to_deg(std::uint32_t turns) { return turns * (360.0 / kCountsPerTurn); }
+double azimuth_to_deg(std::uint32_t turns) {
+  return turns * (360.0 / kCountsPerTurn);
+}
 std::int32_t elevation_from_deg(double deg) {
   return static_cast<std::int32_t>(std::llround(deg / 360.0 * kCountsPerTurn));
 }
-double elevation_to_deg(std::int32_t turns) { return turns * (360.0 / kCountsPerTurn); }
+double elevation_to_deg(std::int32_t turns) {
+  return turns * (360.0 / kCountsPerTurn);
+}
 
 void encode_into(const SampleMsg& s, std::vector<std::uint8_t>& out) {
   const std::size_t start = out.size();

@@ -59,9 +59,10 @@ class StreamSession final : public Session {
     c.stop = true;
     c.azimuth_resolution_rad = c.elevation_resolution_rad = 2.0 * std::numbers::pi / 4294967296.0;
     // The device sets its own rate; this is what the line could carry.
-    c.nominal_rate_hz = 1.0 / std::chrono::duration<double>(
-                                  static_cast<std::int64_t>(stream::kSampleFrameSize) * timing_.character_time)
-                                  .count();
+    c.nominal_rate_hz =
+        1.0 / std::chrono::duration<double>(static_cast<std::int64_t>(stream::kSampleFrameSize) *
+                                            timing_.character_time)
+                  .count();
     return c;
   }
 

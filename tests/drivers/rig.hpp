@@ -127,6 +127,8 @@ class DriverRig {
 inline double az_error_arcsec(double a_rad, double b_rad) {
   return std::remainder(a_rad - b_rad, 2.0 * std::numbers::pi) * 180.0 / std::numbers::pi * 3600.0;
 }
-inline double el_error_arcsec(double a_rad, double b_rad) { return (a_rad - b_rad) * 180.0 / std::numbers::pi * 3600.0; }
+inline double el_error_arcsec(double a_rad, double b_rad) {
+  return (a_rad - b_rad) * 180.0 / std::numbers::pi * 3600.0;
+}
 
 }  // namespace fieldtrack::drivers::test

@@ -57,7 +57,8 @@ TEST(DriversClockTracker, RemovesReadJitterAndLearnsDrift) {
 TEST(DriversClockTracker, RestartsWhenTheDeviceClockJumps) {
   ClockTracker tracker(std::chrono::milliseconds(100), 10);
   const nanoseconds host0 = std::chrono::hours(5);
-  for (int i = 0; i < 500; ++i) tracker.update(std::chrono::milliseconds(i), host0 + std::chrono::milliseconds(i));
+  for (int i = 0; i < 500; ++i)
+    tracker.update(std::chrono::milliseconds(i), host0 + std::chrono::milliseconds(i));
   // Device reset: its clock starts again from zero.
   const nanoseconds host1 = host0 + std::chrono::milliseconds(500);
   const nanoseconds mapped = tracker.update(nanoseconds(0), host1);

@@ -19,18 +19,19 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 struct Case {
   Protocol protocol;
   std::uint32_t baud;
-  double min_rate_hz;       // samples per second we must at least see
-  double rms_limit_arcsec;  // per axis at rest: 20" noise and the protocol's quantisation
+  double min_rate_hz;          // samples per second we must at least see
+  double rms_limit_arcsec;     // per axis at rest: 20" noise and the protocol's quantisation
   double moving_limit_arcsec;  // median |error| while moving
 };
-void PrintTo(const Case& c, std::ostream* os) { *os << to_string(c.protocol) << " at " << c.baud; }
-
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << to_string(c.protocol) << " at " << c.baud;
+}
 
 SimulatorConfig sim_config(const Case& c) {
   SimulatorConfig s;
   s.protocol = c.protocol;
   s.baud = c.baud;
-  s.azimuth = {-1, 37.5};    // a clockwise head whose zero is 37.5 deg off
+  s.azimuth = {-1, 37.5};  // a clockwise head whose zero is 37.5 deg off
   s.elevation = {1, -2.25};
   s.initial = {10.0 * kDeg, 5.0 * kDeg};
   s.seed = 7;

@@ -32,8 +32,9 @@ struct FaultCase {
   std::uint32_t baud;
   std::uint64_t frames;  // faulty-phase frames to send
 };
-void PrintTo(const FaultCase& c, std::ostream* os) { *os << to_string(c.protocol) << " at " << c.baud; }
-
+void PrintTo(const FaultCase& c, std::ostream* os) {
+  *os << to_string(c.protocol) << " at " << c.baud;
+}
 
 class Corruption : public ::testing::TestWithParam<FaultCase> {};
 
@@ -53,7 +54,8 @@ TEST_P(Corruption, CountersMatchInjectionsAndNoBadSampleIsDelivered) {
   EXPECT_EQ(before.checksum_errors + before.framing_errors, 0u);
 
   sim.set_fault_rates({0.01, 0.01, 0.01});
-  ASSERT_TRUE(DriverRig::wait_until([&] { return sim.stats().frames_sent - sim_before.frames_sent >= c.frames; }, 20s));
+  ASSERT_TRUE(DriverRig::wait_until(
+      [&] { return sim.stats().frames_sent - sim_before.frames_sent >= c.frames; }, 20s));
   sim.set_fault_rates({});
   // Let every byte already written reach the driver: wait until one more clean sample arrives
   // after the counters stop moving.
@@ -123,8 +125,9 @@ struct PlugCase {
   std::uint32_t baud;
   int cycles;
 };
-void PrintTo(const PlugCase& c, std::ostream* os) { *os << to_string(c.protocol) << ", " << c.cycles << " cycles"; }
-
+void PrintTo(const PlugCase& c, std::ostream* os) {
+  *os << to_string(c.protocol) << ", " << c.cycles << " cycles";
+}
 
 class Unplug : public ::testing::TestWithParam<PlugCase> {};
 

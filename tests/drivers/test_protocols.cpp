@@ -94,9 +94,9 @@ TEST(DriversPelcoD, ParserResynchronisesAndCountsOnce) {
 
 TEST(DriversFlirPtu, RepliesErrorsAndLimitMessages) {
   const std::string text =
-      "ft *\r\n"                  // echo before ED, then the terse ack
-      "* 185.1428\r\n"            // PR
-      "!T!T!P!P* -1234\r\n"       // limit messages run into a reply
+      "ft *\r\n"             // echo before ED, then the terse ack
+      "* 185.1428\r\n"       // PR
+      "!T!T!P!P* -1234\r\n"  // limit messages run into a reply
       "! Illegal command\r\n"
       "*\r\n";
   flir::ReplyParser p;
@@ -154,8 +154,8 @@ TEST(DriversStream, SampleFrameLayout) {
   stream::SampleMsg m{0x01020304, 0x1122334455667788ull, 0x80000000u, -0x20000000, 0x8001};
   const Bytes f = stream::encode(m);
   ASSERT_EQ(f.size(), stream::kSampleFrameSize);
-  const Bytes head = {0xA5, 0x5A, 0x01, 0x01, 22, 0x04, 0x03, 0x02, 0x01, 0x88, 0x77, 0x66, 0x55, 0x44, 0x33, 0x22,
-                      0x11, 0x00, 0x00, 0x00, 0x80, 0x00, 0x00, 0x00, 0xE0, 0x01, 0x80};
+  const Bytes head = {0xA5, 0x5A, 0x01, 0x01, 22,   0x04, 0x03, 0x02, 0x01, 0x88, 0x77, 0x66, 0x55, 0x44,
+                      0x33, 0x22, 0x11, 0x00, 0x00, 0x00, 0x80, 0x00, 0x00, 0x00, 0xE0, 0x01, 0x80};
   EXPECT_EQ(Bytes(f.begin(), f.begin() + 27), head);
   EXPECT_EQ(f[27] | f[28] << 8, stream::crc16({f.data() + 2, 25}));
   EXPECT_DOUBLE_EQ(stream::azimuth_to_deg(m.azimuth), 180.0);
@@ -181,7 +181,8 @@ TEST(DriversStream, ParserRejectsBadCrcBadLengthAndUnknownType) {
   Bytes unknown = good;
   unknown[3] = 0x7E;
   Bytes all = {0x00, 0xA5, 0x00};  // garbage including a lone first sync byte
-  for (const Bytes* b : {&good, &bad_crc, &bad_len, &unknown, &good}) all.insert(all.end(), b->begin(), b->end());
+  for (const Bytes* b : {&good, &bad_crc, &bad_len, &unknown, &good})
+    all.insert(all.end(), b->begin(), b->end());
   stream::Parser p;
   p.push(all);
   const auto frames = drain(p);
@@ -227,9 +228,12 @@ TEST(DriversConfig, ValidateNamesTheField) {
       {[](DriverConfig& d) { d.serial.device_path.clear(); }, "serial.device_path: expected a path"},
       {[](DriverConfig& d) { d.serial.stop_bits = 3; }, "serial.stop_bits: expected 1 or 2, got 3"},
       {[](DriverConfig& d) { d.azimuth.sign = 0; }, "azimuth.sign: expected +1 or -1, got 0"},
-      {[](DriverConfig& d) { d.elevation.zero_offset_deg = NAN; }, "elevation.zero_offset_deg: expected a finite"},
-      {[](DriverConfig& d) { d.reconnect.max_delay = std::chrono::milliseconds(1); }, "reconnect.max_delay_ms"},
-      {[](DriverConfig& d) { d.reply_timeout = std::chrono::milliseconds(0); }, "reply_timeout_ms: expected 1..10000, got 0"},
+      {[](DriverConfig& d) { d.elevation.zero_offset_deg = NAN; },
+       "elevation.zero_offset_deg: expected a finite"},
+      {[](DriverConfig& d) { d.reconnect.max_delay = std::chrono::milliseconds(1); },
+       "reconnect.max_delay_ms"},
+      {[](DriverConfig& d) { d.reply_timeout = std::chrono::milliseconds(0); },
+       "reply_timeout_ms: expected 1..10000, got 0"},
       {[](DriverConfig& d) {
          d.protocol = Protocol::kPelcoD;
          d.pelco.address = 0;
@@ -256,7 +260,8 @@ TEST(DriversConfig, DriverRefusesAnInvalidConfig) {
     Driver d(io, c, [](const Sample&) {});
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("driver config: serial.baud: expected one of 2400..921600", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("driver config: serial.baud: expected one of 2400..921600", 0), 0u)
+        << e.what();
   }
 }
 

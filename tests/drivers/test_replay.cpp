@@ -38,12 +38,15 @@ std::vector<std::uint8_t> unescape(const std::string& s) {
       continue;
     }
     const char c = s[++i];
-    if (c == 'r') out.push_back('\r');
-    else if (c == 'n') out.push_back('\n');
+    if (c == 'r')
+      out.push_back('\r');
+    else if (c == 'n')
+      out.push_back('\n');
     else if (c == 'x' && i + 2 < s.size()) {
       out.push_back(static_cast<std::uint8_t>(std::stoi(s.substr(i + 1, 2), nullptr, 16)));
       i += 2;
-    } else out.push_back(static_cast<std::uint8_t>(c));
+    } else
+      out.push_back(static_cast<std::uint8_t>(c));
   }
   return out;
 }
@@ -116,7 +119,8 @@ class Player {
 std::string counters_line(const Counters& c) {
   std::ostringstream s;
   s << "counters frames_ok=" << c.frames_ok << " checksum_errors=" << c.checksum_errors
-    << " framing_errors=" << c.framing_errors << " bytes_skipped=" << c.bytes_skipped << " samples=" << c.samples;
+    << " framing_errors=" << c.framing_errors << " bytes_skipped=" << c.bytes_skipped
+    << " samples=" << c.samples;
   return s.str();
 }
 
@@ -124,8 +128,9 @@ struct ReplayCase {
   const char* name;
   Protocol protocol;
 };
-void PrintTo(const ReplayCase& c, std::ostream* os) { *os << c.name; }
-
+void PrintTo(const ReplayCase& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class Replay : public ::testing::TestWithParam<ReplayCase> {};
 

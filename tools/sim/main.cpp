@@ -1,7 +1,7 @@
 // fieldtrack-sim: runs one simulated turntable until SIGINT/SIGTERM and prints the stable path to
 // configure a driver with. Options select the protocol, rates, noise, motion and fault injection.
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -13,7 +13,9 @@
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 
 void usage() {
   std::puts(
@@ -101,10 +103,12 @@ int main(int argc, char** argv) {
                  sim.path().c_str(), sim.pty_path().c_str());
     while (g_stop == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     const auto s = sim.stats();
-    std::fprintf(stderr, "fieldtrack-sim: sent %llu frames (%llu corrupted, %llu split, %llu garbage bytes), %llu commands\n",
-                 static_cast<unsigned long long>(s.frames_sent), static_cast<unsigned long long>(s.corrupted_frames),
-                 static_cast<unsigned long long>(s.split_frames), static_cast<unsigned long long>(s.garbage_bytes),
-                 static_cast<unsigned long long>(s.commands));
+    std::fprintf(
+        stderr,
+        "fieldtrack-sim: sent %llu frames (%llu corrupted, %llu split, %llu garbage bytes), %llu commands\n",
+        static_cast<unsigned long long>(s.frames_sent), static_cast<unsigned long long>(s.corrupted_frames),
+        static_cast<unsigned long long>(s.split_frames), static_cast<unsigned long long>(s.garbage_bytes),
+        static_cast<unsigned long long>(s.commands));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fieldtrack-sim: %s\n", e.what());
     return 1;

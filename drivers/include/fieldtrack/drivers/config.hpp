@@ -38,7 +38,7 @@ struct SerialConfig {
 /// \brief Boundary conversion of one axis: angle_geometry = sign * (angle_device - zero_offset).
 /// Applied by the driver to every sample and (inverted) to every move; nowhere else.
 struct AxisConfig {
-  int sign = 1;                 // +1 or -1
+  int sign = 1;                  // +1 or -1
   double zero_offset_deg = 0.0;  // device reading at the geometry.md zero
 
   std::optional<std::string> validate(std::string_view name) const;

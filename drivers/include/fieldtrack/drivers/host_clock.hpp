@@ -20,8 +20,11 @@ inline HostTime to_host_time(SteadyTime t) {
                   host_clock_offset());
 }
 inline SteadyTime to_steady_time(HostTime t) {
-  return SteadyTime(std::chrono::duration_cast<SteadyTime::duration>(t.time_since_epoch() - host_clock_offset()));
+  return SteadyTime(
+      std::chrono::duration_cast<SteadyTime::duration>(t.time_since_epoch() - host_clock_offset()));
 }
-inline HostTime host_now() { return to_host_time(std::chrono::steady_clock::now()); }
+inline HostTime host_now() {
+  return to_host_time(std::chrono::steady_clock::now());
+}
 
 }  // namespace fieldtrack::drivers

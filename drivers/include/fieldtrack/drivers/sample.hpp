@@ -25,7 +25,7 @@ struct Sample {
   HostTime receive_time;
   std::optional<std::chrono::microseconds> device_time;  // streaming protocol only
   std::optional<std::uint32_t> sequence;                 // streaming protocol only
-  std::uint16_t status_bits = 0;                         // streaming protocol only (docs/streaming-protocol.md)
+  std::uint16_t status_bits = 0;  // streaming protocol only (docs/streaming-protocol.md)
 
   std::int64_t t_ns() const { return host_time.time_since_epoch().count(); }
 };

@@ -29,24 +29,24 @@ struct SimulatorConfig {
   Protocol protocol = Protocol::kStream;
   std::uint32_t baud = 921600;  // virtual line speed: replies and frames are paced to it
   double stream_rate_hz = 1000.0;
-  transforms::StationPose station;           // the true pose of the turntable in G
-  transforms::AzEl initial;                  // geometry.md angles at start
+  transforms::StationPose station;  // the true pose of the turntable in G
+  transforms::AzEl initial;         // geometry.md angles at start
   double slew_rate_deg_s = 60.0;
   double acceleration_deg_s2 = 180.0;
-  double noise_arcsec = 20.0;                // 1 sigma, per axis, per reading
-  double quantum_arcsec = 0.0;               // encoder step before the protocol's own; 0 = none
-  double flir_resolution_arcsec = 46.2857;   // FLIR PTU arc-seconds per position (PR / TR)
+  double noise_arcsec = 20.0;               // 1 sigma, per axis, per reading
+  double quantum_arcsec = 0.0;              // encoder step before the protocol's own; 0 = none
+  double flir_resolution_arcsec = 46.2857;  // FLIR PTU arc-seconds per position (PR / TR)
   /// How the device's raw angles relate to geometry.md (same meaning as in DriverConfig): raw =
   /// zero_offset + sign * geometry. A driver configured with the same values reproduces the truth.
   AxisConfig azimuth;
   AxisConfig elevation;
   PelcoConfig pelco;
-  std::chrono::microseconds latency{200};    // encoder latch to first bit on the wire
-  double clock_drift_ppm = 40.0;             // device clock rate error (streaming protocol)
+  std::chrono::microseconds latency{200};             // encoder latch to first bit on the wire
+  double clock_drift_ppm = 40.0;                      // device clock rate error (streaming protocol)
   std::chrono::microseconds clock_offset{123456789};  // device clock reading at simulator start
-  bool flir_echo = true;                     // a PTU powers up echoing; the driver sends ED
-  std::string link_dir;                      // where the by-id-style symlink goes; "" = a new temp dir
-  std::string link_name;                     // "" = usb-fieldtrack_sim_<protocol>-if00-port0
+  bool flir_echo = true;                              // a PTU powers up echoing; the driver sends ED
+  std::string link_dir;   // where the by-id-style symlink goes; "" = a new temp dir
+  std::string link_name;  // "" = usb-fieldtrack_sim_<protocol>-if00-port0
   std::uint64_t seed = 1;
 };
 
