@@ -12,6 +12,8 @@ if [ "${1:-}" = "--sanitize" ]; then
 else
   build="$root/build"
   bash "$root/tools/setup.sh" "$build"
-  bash "$root/tools/lint.sh" "$build"
 fi
 ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
+if [ "${1:-}" != "--sanitize" ]; then
+  bash "$root/tools/lint.sh" "$build"
+fi
