@@ -13,7 +13,7 @@
 
 #include "closed_form_candidates.hpp"
 #include "fieldtrack/transforms/angles.hpp"
-#include "format.hpp"
+#include "fieldtrack/calib/format.hpp"
 
 namespace fieldtrack::calib {
 namespace detail {

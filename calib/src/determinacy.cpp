@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "format.hpp"
+#include "fieldtrack/calib/format.hpp"
 
 namespace fieldtrack::calib::detail {
 namespace {

@@ -1,5 +1,5 @@
 // printf-style formatting into a std::string; only ever called to build error and warning texts.
-#include "format.hpp"
+#include "fieldtrack/calib/format.hpp"
 
 #include <cstdarg>
 #include <cstdio>

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "determinacy.hpp"
-#include "format.hpp"
+#include "fieldtrack/calib/format.hpp"
 
 namespace fieldtrack::calib {
 namespace {

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "closed_form_candidates.hpp"
-#include "format.hpp"
+#include "fieldtrack/calib/format.hpp"
 
 namespace fieldtrack::calib::detail {
 namespace {

@@ -13,7 +13,7 @@
 #include "closed_form_candidates.hpp"
 #include "determinacy.hpp"
 #include "fieldtrack/transforms/angles.hpp"
-#include "format.hpp"
+#include "fieldtrack/calib/format.hpp"
 #include "least_squares.hpp"
 #include "seed.hpp"
 #include "snooping.hpp"

@@ -8,7 +8,7 @@
 #include <unordered_map>
 
 #include "fieldtrack/transforms/angles.hpp"
-#include "format.hpp"
+#include "fieldtrack/calib/format.hpp"
 
 namespace fieldtrack::calib::detail {
 namespace {

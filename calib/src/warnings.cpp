@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "format.hpp"
+#include "fieldtrack/calib/format.hpp"
 
 namespace fieldtrack::calib::detail {
 namespace {

@@ -5,12 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <unordered_map>
 
+#include "fieldtrack/calib/format.hpp"
 #include "fieldtrack/calib/observation_model.hpp"
 #include "fieldtrack/calib/predictor.hpp"
 #include "fieldtrack/calib/solve.hpp"
@@ -29,14 +29,7 @@ constexpr milliseconds kMaxTimeout = std::chrono::hours(1);
 // Another sighting "helps" when it improves the worse figure by at least this fraction.
 constexpr double kWorthwhileImprovement = 0.1;
 
-__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
-  char buffer[768];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buffer, sizeof buffer, fmt, args);
-  va_end(args);
-  return buffer;
-}
+using calib::detail::format;
 
 SessionError error(SessionErrorCode code, std::string reason) {
   return {code, std::move(reason), std::nullopt};
@@ -374,6 +367,7 @@ void CalibrationSession::Impl::advise_predicted(Advice& out, const calib::Soluti
   if (!now) {
     out.provisional_error = now.error().reason;
     std::vector<int> kept_counts;
+    kept_counts.reserve(plan.size());
     for (const calib::PlannedPoint& p : plan) kept_counts.push_back(p.sightings);
     advise_fallback(out, kept_counts, "no prediction yet: " + now.error().reason);
     out.warnings = provisional.warnings;
@@ -426,7 +420,7 @@ void CalibrationSession::Impl::advise_predicted(Advice& out, const calib::Soluti
 
 CalibrationSession::CalibrationSession(SessionConfig config) : impl_(std::make_unique<Impl>()) {
   if (auto e = config.validate()) throw std::invalid_argument(*e);
-  impl_->config = std::move(config);
+  impl_->config = config;
 }
 
 CalibrationSession::~CalibrationSession() = default;

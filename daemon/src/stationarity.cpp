@@ -3,10 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <limits>
 
+#include "fieldtrack/calib/format.hpp"
 #include "fieldtrack/transforms/angles.hpp"
 
 namespace fieldtrack::daemon::detail {
@@ -14,14 +14,7 @@ namespace {
 
 using transforms::rad_to_arcsec;
 
-__attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
-  char buffer[512];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buffer, sizeof buffer, fmt, args);
-  va_end(args);
-  return buffer;
-}
+using calib::detail::format;
 
 double seconds(std::chrono::nanoseconds d) {
   return std::chrono::duration<double>(d).count();

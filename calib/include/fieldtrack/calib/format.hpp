@@ -1,4 +1,5 @@
-// printf-style formatting into a std::string for the library's error and warning texts (no I/O).
+// printf-style formatting into a std::string for error and warning texts (no I/O); shared by calib and
+// the daemon so every message is built the same way.
 #pragma once
 
 #include <string>
