@@ -12,8 +12,8 @@
 #include <cmath>
 
 #include "closed_form_candidates.hpp"
-#include "fieldtrack/transforms/angles.hpp"
 #include "fieldtrack/calib/format.hpp"
+#include "fieldtrack/transforms/angles.hpp"
 
 namespace fieldtrack::calib {
 namespace detail {

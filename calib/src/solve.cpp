@@ -12,8 +12,8 @@
 
 #include "closed_form_candidates.hpp"
 #include "determinacy.hpp"
-#include "fieldtrack/transforms/angles.hpp"
 #include "fieldtrack/calib/format.hpp"
+#include "fieldtrack/transforms/angles.hpp"
 #include "least_squares.hpp"
 #include "seed.hpp"
 #include "snooping.hpp"

@@ -7,8 +7,8 @@
 #include <string_view>
 #include <unordered_map>
 
-#include "fieldtrack/transforms/angles.hpp"
 #include "fieldtrack/calib/format.hpp"
+#include "fieldtrack/transforms/angles.hpp"
 
 namespace fieldtrack::calib::detail {
 namespace {
