@@ -12,7 +12,9 @@ std::string format(const char* fmt, ...) {
   va_start(args, fmt);
   va_list again;  // a second pass for texts longer than the buffer
   va_copy(again, args);
-  const int n = std::vsnprintf(buffer, sizeof buffer, fmt, args);
+  // va_start above initialises args; clang 14's analyzer does not see it through va_copy.
+  const int n =
+      std::vsnprintf(buffer, sizeof buffer, fmt, args);  // NOLINT(clang-analyzer-valist.Uninitialized)
   va_end(args);
   std::string out;
   if (n >= 0 && static_cast<size_t>(n) < sizeof buffer) {

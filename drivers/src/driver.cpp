@@ -234,7 +234,10 @@ Driver::Driver(boost::asio::io_context& io, DriverConfig config, SampleCallback 
     : impl_(std::make_shared<Impl>(io, std::move(config), std::move(on_sample), std::move(on_state))) {}
 
 Driver::~Driver() {
-  impl_->shutdown();
+  try {
+    impl_->shutdown();
+  } catch (...) {  // a destructor must not throw; shutdown() only closes descriptors and timers
+  }
 }
 
 void Driver::start() {

@@ -14,7 +14,7 @@
 
 namespace fieldtrack::drivers {
 
-PtyLink::PtyLink(std::string dir, std::string name) : dir_(std::move(dir)) {
+PtyLink::PtyLink(std::string dir, const std::string& name) : dir_(std::move(dir)) {
   if (dir_.empty()) {
     std::string tmpl = "/tmp/fieldtrack-sim-XXXXXX";
     std::vector<char> buf(tmpl.begin(), tmpl.end());

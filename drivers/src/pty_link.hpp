@@ -10,7 +10,7 @@ namespace fieldtrack::drivers {
 class PtyLink {
  public:
   /// \brief \p dir "" creates (and later removes) a private temp directory.
-  PtyLink(std::string dir, std::string name);
+  PtyLink(std::string dir, const std::string& name);
   ~PtyLink();
   PtyLink(const PtyLink&) = delete;
   PtyLink& operator=(const PtyLink&) = delete;
