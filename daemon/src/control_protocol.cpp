@@ -11,8 +11,8 @@ namespace fieldtrack::daemon::control {
 namespace {
 
 constexpr std::array<std::string_view, kErrorCodeCount> kErrorNames = {
-    "bad_request", "too_large", "unknown_command", "bad_args",
-    "wrong_state", "busy",      "not_permitted",   "internal",
+    "bad_request", "too_large",     "unknown_command", "bad_args", "wrong_state",
+    "busy",        "not_permitted", "internal",        "failed",
 };
 
 // A message is one line for a person; a handler's multi-line text must not break the framing (the

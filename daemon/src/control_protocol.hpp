@@ -32,8 +32,9 @@ enum class ErrorCode : std::uint8_t {
   busy,             ///< too many clients, too many requests in flight, or the resource is taken
   not_permitted,    ///< the peer's credentials are not in the allowlist; the connection is closed
   internal,         ///< the daemon failed (a bug, or a command that ended without an answer)
+  failed,           ///< the command was allowed but could not succeed (sight timeout, solve refused, ...)
 };
-inline constexpr std::size_t kErrorCodeCount = 8;
+inline constexpr std::size_t kErrorCodeCount = 9;
 
 std::string_view to_string(ErrorCode code);
 std::optional<ErrorCode> error_code_from_string(std::string_view name);

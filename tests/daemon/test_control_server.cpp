@@ -42,8 +42,9 @@ using Json = nlohmann::json;
 // The protocol, byte for byte
 
 TEST(ControlProtocol, ErrorCodesHaveStableNames) {
-  const std::vector<std::string> expected = {"bad_request", "wrong_state", "too_large",     "unknown_command",
-                                             "bad_args",    "busy",        "not_permitted", "internal"};
+  const std::vector<std::string> expected = {"bad_request",     "wrong_state", "too_large",
+                                             "unknown_command", "bad_args",    "busy",
+                                             "not_permitted",   "internal",    "failed"};
   for (const auto& name : expected) {
     const auto code = control::error_code_from_string(name);
     ASSERT_TRUE(code.has_value()) << name;
