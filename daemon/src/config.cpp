@@ -3,7 +3,11 @@
 // own validate() runs over the result.
 #include "config.hpp"
 
+#include <grp.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -341,6 +345,93 @@ Fields<LivePathConfig> camera_fields() {
   };
 }
 
+// ---- control socket, calibration session ---------------------------------------------------------
+
+template <typename Id>
+std::vector<Id> read_ids(const Json& v, const std::string& path) {
+  json::expect_array(v, path);
+  std::vector<Id> ids;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    ids.push_back(static_cast<Id>(integer_in(v[i], json::index(path, i), 0, 0xFFFFFFFE)));
+  return ids;
+}
+
+// Group names are resolved once, when the config is read, never in the event loop (an NSS lookup can
+// block); a name the system does not know is a config error, not a silently empty allowlist.
+gid_t resolve_group(const std::string& name, const std::string& path) {
+  std::vector<char> buffer(4096);
+  group entry{};
+  group* found = nullptr;
+  int error = 0;
+  while ((error = getgrnam_r(name.c_str(), &entry, buffer.data(), buffer.size(), &found)) == ERANGE &&
+         buffer.size() < (std::size_t{1} << 20)) {
+    buffer.resize(buffer.size() * 2);
+  }
+  if (error != 0)
+    throw json::FieldError(path + ": cannot look up group \"" + name + "\": " + std::strerror(error));
+  if (found == nullptr) throw json::FieldError(path + ": no such group \"" + name + "\"");
+  return found->gr_gid;
+}
+
+Fields<ControlConfig> control_fields() {
+  using C = ControlConfig;
+  return {
+      {"socket_path",
+       [](const Json& v, const std::string& p, C& c) { c.socket_path = json::expect_string(v, p); }},
+      {"allowed_uids",
+       [](const Json& v, const std::string& p, C& c) { c.allowed_uids = read_ids<uid_t>(v, p); }},
+      {"allowed_gids",
+       [](const Json& v, const std::string& p, C& c) {
+         const auto gids = read_ids<gid_t>(v, p);
+         c.allowed_gids.insert(c.allowed_gids.end(), gids.begin(), gids.end());
+       }},
+      {"allowed_groups",
+       [](const Json& v, const std::string& p, C& c) {
+         json::expect_array(v, p);
+         for (std::size_t i = 0; i < v.size(); ++i) {
+           const std::string item = json::index(p, i);
+           c.allowed_gids.push_back(resolve_group(json::expect_string(v[i], item), item));
+         }
+       }},
+      {"max_request_bytes",
+       [](const Json& v, const std::string& p, C& c) {
+         c.max_request_bytes = static_cast<std::size_t>(integer_in(v, p, 256, 16 * 1024 * 1024));
+       }},
+      {"max_depth", [](const Json& v, const std::string& p,
+                       C& c) { c.max_depth = static_cast<int>(integer_in(v, p, 2, 64)); }},
+      {"max_clients", [](const Json& v, const std::string& p,
+                         C& c) { c.max_clients = static_cast<int>(integer_in(v, p, 1, 256)); }},
+      {"max_in_flight", [](const Json& v, const std::string& p,
+                           C& c) { c.max_in_flight = static_cast<int>(integer_in(v, p, 1, 256)); }},
+      {"max_output_bytes",
+       [](const Json& v, const std::string& p, C& c) {
+         c.max_output_bytes = static_cast<std::size_t>(integer_in(v, p, 4096, std::int64_t{1} << 30));
+       }},
+      {"idle_timeout_s", [](const Json& v, const std::string& p,
+                            C& c) { c.idle_timeout = std::chrono::seconds(integer_in(v, p, 0, 86400)); }},
+  };
+}
+
+Fields<SessionConfig> calibration_fields() {
+  using S = SessionConfig;
+  return {
+      {"stationary_tolerance_arcsec", [](const Json& v, const std::string& p,
+                                         S& c) { c.stationary_tolerance_arcsec = number_in(v, p, 0, 3600); }},
+      duration_ms("stationary_time_ms", &S::stationary_time, 100, 60'000),
+      {"average_samples", [](const Json& v, const std::string& p,
+                             S& c) { c.average_samples = static_cast<int>(integer_in(v, p, 1, 100'000)); }},
+      {"sight_timeout_s", [](const Json& v, const std::string& p,
+                             S& c) { c.sight_timeout = std::chrono::seconds(integer_in(v, p, 1, 3600)); }},
+      duration_ms("sample_gap_timeout_ms", &S::sample_gap_timeout, 100, 60'000),
+      {"sigma_arcsec",
+       [](const Json& v, const std::string& p, S& c) { c.sigma_arcsec = number_in(v, p, 0.001, 3600); }},
+      {"model",
+       [](const Json& v, const std::string& p, S& c) {
+         c.model = one_of<calib::Model>(v, p, {{"level", calib::Model::level}, {"tilt", calib::Model::tilt}});
+       }},
+  };
+}
+
 Fields<LogConfig> log_fields() {
   using L = LogConfig;
   return {
@@ -372,6 +463,8 @@ Fields<DaemonConfig> top_fields() {
       section("publish", &C::publish, publish_fields),
       section("live", &C::live, live_fields),
       section("camera", &C::live, camera_fields),
+      section("control", &C::control, control_fields),
+      section("calibration", &C::calibration, calibration_fields),
       {"state_dir",
        [](const Json& v, const std::string& p, C& c) {
          c.state_dir = json::expect_string(v, p);
@@ -386,6 +479,8 @@ void validate(const DaemonConfig& c) {
   if (auto e = c.device.validate()) throw json::FieldError("device." + *e);
   if (auto e = c.pose.validate(); !e.empty()) throw json::FieldError(e);
   if (auto e = c.publish.validate(); !e.empty()) throw json::FieldError(e);
+  if (auto e = c.control.validate()) throw json::FieldError(*e);
+  if (auto e = c.calibration.validate()) throw json::FieldError(*e);
 }
 
 }  // namespace

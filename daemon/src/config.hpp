@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "control_config.hpp"
+#include "fieldtrack/daemon/calibration_session.hpp"
 #include "fieldtrack/drivers/config.hpp"
 #include "live_path.hpp"
 #include "udp_config.hpp"
@@ -36,6 +38,8 @@ struct DaemonConfig {
   PoseReceiverConfig pose;
   TrackPublisherConfig publish;
   LivePathConfig live;
+  ControlConfig control;
+  SessionConfig calibration;
   std::filesystem::path state_dir = "/var/lib/fieldtrack";
   LogConfig log;
 };

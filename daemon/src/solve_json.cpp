@@ -4,10 +4,9 @@
 
 #include "fieldtrack/transforms/angles.hpp"
 #include "json_fields.hpp"
+#include "problem_json.hpp"
 
 namespace fieldtrack::daemon {
-
-namespace {
 
 using json::Json;
 using transforms::arcsec_to_rad;
@@ -47,6 +46,8 @@ calib::Sighting read_sighting(const Json& value, const std::string& path) {
       json::expect_number(json::require(value, path, "elevation_deg"), json::join(path, "elevation_deg")));
   return sighting;
 }
+
+namespace {
 
 calib::Model read_model(const Json& value) {
   const std::string name = json::expect_string(value, "model");
@@ -100,6 +101,30 @@ calib::Result<std::vector<calib::ControlPoint>> parse_control_points(std::string
 }
 
 std::string solution_to_json(const calib::Solution& solution, int indent) {
+  return solution_json(solution).dump(indent);
+}
+
+nlohmann::ordered_json problem_json(const calib::Problem& problem) {
+  nlohmann::ordered_json out;
+  auto points = nlohmann::ordered_json::array();
+  for (const auto& p : problem.control_points) {
+    points.push_back(
+        {{"id", p.id}, {"x", p.position_m.x()}, {"y", p.position_m.y()}, {"z", p.position_m.z()}});
+  }
+  out["control_points"] = std::move(points);
+  auto sightings = nlohmann::ordered_json::array();
+  for (const auto& s : problem.sightings) {
+    sightings.push_back({{"point", s.point_id},
+                         {"azimuth_deg", rad_to_deg(s.encoder.azimuth_rad)},
+                         {"elevation_deg", rad_to_deg(s.encoder.elevation_rad)}});
+  }
+  out["sightings"] = std::move(sightings);
+  out["sigma_arcsec"] = rad_to_arcsec(problem.sigma_rad);
+  out["model"] = problem.model == calib::Model::tilt ? "tilt" : "level";
+  return out;
+}
+
+nlohmann::ordered_json solution_json(const calib::Solution& solution) {
   const auto& station = solution.station;
   const bool tilt = solution.model == calib::Model::tilt;
   nlohmann::ordered_json out;  // field order as in interfaces.md
@@ -131,7 +156,7 @@ std::string solution_to_json(const calib::Solution& solution, int indent) {
   }
   out["residuals"] = std::move(residuals);
   out["warnings"] = solution.warnings;
-  return out.dump(indent);
+  return out;
 }
 
 }  // namespace fieldtrack::daemon

@@ -67,6 +67,33 @@ TEST(Config, ReadsEveryKindOfValue) {
   EXPECT_EQ(c.log.target, LogTarget::console);
 }
 
+TEST(Config, ReadsTheControlAndCalibrationSections) {
+  const DaemonConfig c = parse_config(R"({"device": {"serial": {"device_path": "/dev/x"}},
+    "control": {"socket_path": "/tmp/ft/control.sock", "allowed_uids": [1000, 1001], "allowed_gids": [20],
+                "allowed_groups": ["root"], "max_clients": 4, "idle_timeout_s": 0},
+    "calibration": {"stationary_time_ms": 500, "average_samples": 50, "sight_timeout_s": 5, "sigma_arcsec": 10,
+                    "model": "tilt", "stationary_tolerance_arcsec": 4.5, "sample_gap_timeout_ms": 300}})");
+  EXPECT_EQ(c.control.socket_path, "/tmp/ft/control.sock");
+  EXPECT_EQ(c.control.allowed_uids, (std::vector<uid_t>{1000, 1001}));
+  // The group name is resolved when the config is read: root is gid 0 on every Linux system.
+  EXPECT_EQ(c.control.allowed_gids, (std::vector<gid_t>{20, 0}));
+  EXPECT_EQ(c.control.max_clients, 4);
+  EXPECT_EQ(c.control.idle_timeout, 0s);
+  EXPECT_EQ(c.calibration.stationary_time, 500ms);
+  EXPECT_EQ(c.calibration.average_samples, 50);
+  EXPECT_EQ(c.calibration.sight_timeout, 5s);
+  EXPECT_DOUBLE_EQ(c.calibration.sigma_arcsec, 10.0);
+  EXPECT_EQ(c.calibration.model, calib::Model::tilt);
+  EXPECT_DOUBLE_EQ(c.calibration.stationary_tolerance_arcsec, 4.5);
+  EXPECT_EQ(c.calibration.sample_gap_timeout, 300ms);
+
+  const DaemonConfig defaults = parse_config(kMinimal);
+  EXPECT_EQ(defaults.control.socket_path, "/run/fieldtrack/control.sock");
+  EXPECT_TRUE(defaults.control.allowed_gids.empty());
+  EXPECT_EQ(defaults.calibration.average_samples, 200);
+  EXPECT_EQ(defaults.calibration.model, calib::Model::level);
+}
+
 struct BadConfig {
   const char* text;
   const char* message;  // the whole error, or its start
@@ -99,6 +126,16 @@ TEST(Config, ErrorsNameTheKeyAndTheValue) {
        "config: log.level: expected one of \"trace\""},
       {R"({"device": {"serial": {"device_path": "/dev/x"}}, "pose": {"address": "not-an-ip"}})",
        "config: pose.address"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "control": {"max_clients": 0}})",
+       "config: control.max_clients: expected an integer in 1..256, got 0"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "control": {"socket_path": "run/x.sock"}})",
+       "config: control.socket_path: expected an absolute file path"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "control": {"allowed_groups": ["no-such-group-ft"]}})",
+       "config: control.allowed_groups[0]: no such group \"no-such-group-ft\""},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "calibration": {"model": "wobbly"}})",
+       "config: calibration.model: expected one of \"level\", \"tilt\", got \"wobbly\""},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "calibration": {"sight_timeout_s": 1}})",
+       "config: calibration.sight_timeout_s: must exceed stationary_time_ms"},
   };
   for (const auto& c : cases) {
     try {

@@ -1,0 +1,24 @@
+// The JSON of interfaces.md §1 as nlohmann values, for the daemon's control commands, which embed
+// control points, problems and solutions in their replies (solve_json.hpp has the text API).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "fieldtrack/calib/problem.hpp"
+
+namespace fieldtrack::daemon {
+
+/// \brief Reads a `control_points` array; throws json::FieldError naming \p path, e.g.
+/// `args.points[1].y: missing`.
+std::vector<calib::ControlPoint> read_control_points(const nlohmann::json& value, const std::string& path);
+calib::ControlPoint read_control_point(const nlohmann::json& value, const std::string& path);
+calib::Sighting read_sighting(const nlohmann::json& value, const std::string& path);
+
+/// \brief The §1 input object of \p problem (what `fieldtrack solve` reads).
+nlohmann::ordered_json problem_json(const calib::Problem& problem);
+/// \brief The §1 output object of \p solution (what `fieldtrack solve` writes).
+nlohmann::ordered_json solution_json(const calib::Solution& solution);
+
+}  // namespace fieldtrack::daemon
