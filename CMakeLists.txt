@@ -42,6 +42,7 @@ add_subdirectory(calib)
 add_subdirectory(drivers)
 add_subdirectory(daemon)
 add_subdirectory(tools)
+add_subdirectory(systemd)   # install layout, systemd unit, Debian package (after the targets it installs)
 
 if(FIELDTRACK_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -1,0 +1,59 @@
+# Install layout and the Debian package: binaries, the systemd unit, the sysusers.d user, the default
+# config (never overwriting a changed one), docs, and CPack's DEB generator with its maintainer scripts.
+#   cmake --install BUILD [--prefix /usr]      # a system install
+#   cd BUILD && cpack -G DEB                     # fieldtrack_<version>_<arch>.deb
+# tools/check-package.sh checks the unit, the package's install and removal, and the daemon it starts.
+include(GNUInstallDirs)
+
+# Added from the root after daemon/ and tools/, so the targets exist by now.
+foreach(program fieldtrackd fieldtrack fieldtrack-sim)
+  if(TARGET ${program})
+    install(TARGETS ${program} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  else()
+    message(STATUS "fieldtrack install: no target ${program} yet; it is not installed or packaged")
+  endif()
+endforeach()
+
+# The unit and the config are placed at install time (install_config.cmake): the unit's ExecStart
+# names the binary under the prefix given then (cpack installs with /usr; `cmake --install --prefix`
+# may choose another), and the config is left alone when a file is already there.
+install(CODE "set(FIELDTRACK_SOURCE_DIR \"${CMAKE_CURRENT_SOURCE_DIR}\")
+set(FIELDTRACK_STAGING_DIR \"${CMAKE_CURRENT_BINARY_DIR}/staging\")
+set(FIELDTRACK_BINDIR \"${CMAKE_INSTALL_BINDIR}\")")
+install(SCRIPT install_config.cmake)
+
+install(FILES fieldtrack.sysusers.conf DESTINATION lib/sysusers.d RENAME fieldtrack.conf)
+
+# Docs, and examples that are not active as installed: the udev rule needs the adapter's own
+# vendor/product/serial (it says how to find them), so it cannot be a working rule in lib/udev/rules.d.
+set(doc_dir ${CMAKE_INSTALL_DATADIR}/doc/fieldtrack)
+file(GLOB doc_pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md ${doc_pages} DESTINATION ${doc_dir})
+file(GLOB doc_examples CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/examples/*.json)
+install(FILES ${doc_examples} 99-fieldtrack-turntable.rules fieldtrackd.json DESTINATION ${doc_dir}/examples)
+
+# The Debian package. Library dependencies come from dpkg-shlibdeps (dpkg-dev, tools/setup.sh); the
+# rest are the tools the maintainer scripts call.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME fieldtrack)
+set(CPACK_PACKAGE_VERSION ${CMAKE_PROJECT_VERSION})
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${CMAKE_PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGE_DESCRIPTION "fieldtrackd reads a two-axis turntable's encoders over a serial port,
+calibrates the turntable's position and heading in a runway's field frame from sightings of
+control points, and turns the camera-frame target poses a vision process sends over UDP into
+field-frame tracks. Includes the operator's command line (fieldtrack) and a turntable simulator.")
+set(CPACK_PACKAGE_CONTACT "fieldtrack maintainers <fieldtrack@localhost>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION misc)
+set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "systemd | systemd-standalone-sysusers, init-system-helpers (>= 1.54)")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
+    ${CMAKE_CURRENT_SOURCE_DIR}/debian/conffiles
+    ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst
+    ${CMAKE_CURRENT_SOURCE_DIR}/debian/prerm
+    ${CMAKE_CURRENT_SOURCE_DIR}/debian/postrm)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+include(CPack)
