@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format clang-tidy
   systemd tmux
+  dpkg-dev file python3   # tools/check-package.sh: cpack DEB (dpkg-shlibdeps, file), its test helpers
 )
 missing=()
 for p in "${packages[@]}"; do

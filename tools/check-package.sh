@@ -1,0 +1,356 @@
+#!/usr/bin/env bash
+# Checks the systemd unit and the Debian package of an already built tree, on a scratch machine:
+#   tools/check-package.sh BUILD_DIR
+# 1. systemd-analyze security (exposure <= 2.0) of systemd/fieldtrackd.service;
+# 2. `cmake --install` into a DESTDIR: the layout, and a changed config kept on a second install;
+# 3. `cpack -G DEB`: the package's control data (dependencies, conffiles, scripts) and contents;
+# 4. `dpkg -i`: files, the fieldtrack user, the unit enabled, `systemd-analyze verify`, a changed
+#    conffile kept on reinstall;
+# 5. the daemon started with the installed unit's ExecStart line, as the unit would run it (user
+#    fieldtrack, group dialout, runtime and state directories, NOTIFY_SOCKET and WATCHDOG_USEC to a
+#    listener here), against the simulated turntable: READY=1 and WATCHDOG=1 arrive, an operator in
+#    group fieldtrack gets a status reply, a user outside it is refused, SIGTERM ends it with status 0;
+# 6. `dpkg -r` and `dpkg -P`: what each removes and keeps.
+# Needs root (it installs and removes the package fieldtrack). systemd need not be PID 1.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=$(cd "${1:?usage: tools/check-package.sh BUILD_DIR}" && pwd)
+unit=fieldtrackd.service
+unit_src="$root/systemd/$unit"
+unit_installed=/usr/lib/systemd/system/$unit
+wants=/etc/systemd/system/multi-user.target.wants/$unit
+conffile=/etc/fieldtrack/fieldtrackd.json
+socket=/run/fieldtrack/control.sock
+
+step() { printf '\ncheck-package: == %s\n' "$*"; }
+ok() { printf 'check-package: ok: %s\n' "$*"; }
+fail() {
+  printf '\ncheck-package: FAILED: %s\n' "$*" >&2
+  exit 1
+}
+need_file() { [ -e "$1" ] || fail "$2: $1 is missing"; }
+need_absent() { if [ -e "$1" ] || [ -L "$1" ]; then fail "$2: $1 is still there"; fi; }
+
+[ "$(id -u)" -eq 0 ] || fail "run as root: the check installs and removes the package fieldtrack"
+# Debian's python3 (tools/setup.sh), also for the unprivileged users below, whatever PATH says.
+python3=/usr/bin/python3
+for tool in systemd-analyze cpack dpkg dpkg-deb dpkg-shlibdeps "$python3" setpriv; do
+  command -v "$tool" >/dev/null || fail "$tool not found (tools/setup.sh installs what this needs)"
+done
+
+tmp=$(mktemp -d /tmp/fieldtrack-check.XXXXXX)
+chmod 0755 "$tmp" # the daemon and the simulator run as fieldtrack and use sockets and links in here
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do # each gets 5 s to finish, then SIGKILL
+    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$pid" 2>/dev/null || true
+    wait "$pid" 2>/dev/null || true
+  done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+
+# --- 1. the unit's hardening -------------------------------------------------------------------
+step "systemd-analyze security --offline=yes --threshold=20 systemd/$unit"
+if ! systemd-analyze security --offline=yes --threshold=20 "$unit_src" >"$tmp/security.txt" 2>&1; then
+  cat "$tmp/security.txt" >&2
+  fail "exposure of $unit above 2.0 (or the unit does not parse)"
+fi
+grep -F '✗' "$tmp/security.txt" || true
+exposure=$(sed -n 's/.*Overall exposure level for [^:]*: \([0-9.]*\).*/\1/p' "$tmp/security.txt")
+[ -n "$exposure" ] || fail "no 'Overall exposure level' line in systemd-analyze security's output"
+ok "exposure $exposure (threshold 2.0)"
+
+# --- 2. cmake --install --------------------------------------------------------------------------
+step "cmake --install $build --prefix /usr with DESTDIR=$tmp/destdir"
+dest="$tmp/destdir"
+DESTDIR="$dest" cmake --install "$build" --prefix /usr >"$tmp/install.log" 2>&1 \
+  || { cat "$tmp/install.log" >&2; fail "cmake --install"; }
+for f in usr/bin/fieldtrack usr/bin/fieldtrack-sim usr/lib/systemd/system/$unit usr/lib/sysusers.d/fieldtrack.conf \
+  etc/fieldtrack/fieldtrackd.json usr/share/doc/fieldtrack/README.md usr/share/doc/fieldtrack/config.md \
+  usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules; do
+  need_file "$dest/$f" "cmake --install"
+done
+if [ -x "$build/bin/fieldtrackd" ]; then need_file "$dest/usr/bin/fieldtrackd" "cmake --install"; fi
+grep -qx 'ExecStart=/usr/bin/fieldtrackd --config /etc/fieldtrack/fieldtrackd.json' "$dest/usr/lib/systemd/system/$unit" \
+  || fail "cmake --install: the installed unit's ExecStart is not /usr/bin/fieldtrackd --config $conffile"
+echo '{"changed": "by the administrator"}' >"$dest$conffile"
+DESTDIR="$dest" cmake --install "$build" --prefix /usr >"$tmp/install.log" 2>&1 \
+  || { cat "$tmp/install.log" >&2; fail "second cmake --install"; }
+grep -q 'by the administrator' "$dest$conffile" || fail "cmake --install overwrote a changed $conffile"
+grep -F 'Keeping:' "$tmp/install.log" || fail "cmake --install did not say it kept $conffile"
+ok "layout in place; a changed config is kept"
+
+# --- 3. cpack --------------------------------------------------------------------------------------
+step "cpack -G DEB in $build"
+(cd "$build" && cpack -G DEB) >"$tmp/cpack.log" 2>&1 || { cat "$tmp/cpack.log" >&2; fail "cpack -G DEB"; }
+deb=$(sed -n 's/^CPack: - package: \(.*\.deb\) generated\.$/\1/p' "$tmp/cpack.log" | tail -n 1)
+if [ -z "$deb" ] || [ ! -f "$deb" ]; then
+  cat "$tmp/cpack.log" >&2
+  fail "cpack named no .deb it generated"
+fi
+dpkg-deb --info "$deb" >"$tmp/info.txt" || fail "dpkg-deb --info $deb"
+dpkg-deb --contents "$deb" >"$tmp/contents.txt" || fail "dpkg-deb --contents $deb"
+sed -n 's/^ \(Package\|Version\|Architecture\|Depends\): /  \1: /p' "$tmp/info.txt"
+grep -q '^ Package: fieldtrack$' "$tmp/info.txt" || fail "the package is not named fieldtrack"
+for dep in libserial libspdlog libsystemd0 libstdc++6 systemd init-system-helpers; do
+  grep -q "^ Depends:.*$dep" "$tmp/info.txt" || fail "the package does not depend on $dep"
+done
+for part in conffiles postinst prerm postrm; do
+  grep -qE "^ +[0-9]+ bytes, +[0-9]+ lines +\*? *$part( |$)" "$tmp/info.txt" \
+    || fail "the package has no $part (CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA)"
+done
+dpkg-deb --ctrl-tarfile "$deb" | tar -xO ./conffiles | grep -qx "$conffile" \
+  || fail "$conffile is not in the package's conffiles"
+daemon_packaged=no
+grep -q ' \./usr/bin/fieldtrackd$' "$tmp/contents.txt" && daemon_packaged=yes
+if [ -x "$build/bin/fieldtrackd" ] && [ "$daemon_packaged" = no ]; then
+  fail "the build has bin/fieldtrackd but the package has no /usr/bin/fieldtrackd (systemd/CMakeLists.txt install(TARGETS))"
+fi
+ok "$deb (daemon packaged: $daemon_packaged)"
+
+# --- 4. dpkg -i --------------------------------------------------------------------------------------
+if dpkg-query -W -f='${Status}' fieldtrack 2>/dev/null | grep -q 'installed\|config-files'; then
+  step "purging the fieldtrack package already on this machine"
+  dpkg -P fieldtrack || fail "dpkg -P of the fieldtrack package installed before"
+fi
+step "dpkg -i $(basename "$deb")"
+dpkg -i "$deb" </dev/null || fail "dpkg -i $deb"
+for f in /usr/bin/fieldtrack /usr/bin/fieldtrack-sim "$unit_installed" /usr/lib/sysusers.d/fieldtrack.conf "$conffile" \
+  /usr/share/doc/fieldtrack/README.md /usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules; do
+  need_file "$f" "dpkg -i"
+done
+getent passwd fieldtrack >/dev/null || fail "dpkg -i: no user fieldtrack (postinst's systemd-sysusers)"
+getent group fieldtrack >/dev/null || fail "dpkg -i: no group fieldtrack"
+[ "$(id -gn fieldtrack)" = fieldtrack ] || fail "dpkg -i: user fieldtrack's primary group is not fieldtrack"
+uid=$(id -u fieldtrack)
+gid=$(getent group fieldtrack | cut -d: -f3)
+((uid < 1000)) || fail "dpkg -i: fieldtrack has uid $uid, not a system uid"
+ok "files in place; user fieldtrack uid $uid gid $gid"
+
+[ -L "$wants" ] || fail "dpkg -i: the unit is not enabled ($wants missing; postinst's deb-systemd-helper enable)"
+enabled=$(systemctl is-enabled "$unit" 2>&1 || true)
+[ "$enabled" = enabled ] || fail "dpkg -i: systemctl is-enabled $unit says '$enabled'"
+ok "enabled: $wants -> $(readlink "$wants")"
+
+step "systemd-analyze verify $unit_installed"
+if [ -x /usr/bin/fieldtrackd ]; then
+  # verify also loads the units this one refers to; only its own findings count.
+  systemd-analyze verify --man=no "$unit_installed" >"$tmp/verify.txt" 2>&1 || true
+  cat "$tmp/verify.txt"
+  if grep -q "$unit" "$tmp/verify.txt"; then fail "systemd-analyze verify found problems in $unit"; fi
+  systemd-analyze verify --man=no "$unit_installed" >/dev/null 2>&1 \
+    || fail "systemd-analyze verify $unit_installed exits non-zero"
+  ok "systemd-analyze verify: no findings"
+else
+  echo "check-package: SKIPPED: systemd-analyze verify needs /usr/bin/fieldtrackd, and the build has no fieldtrackd yet"
+fi
+
+step "a changed conffile survives reinstalling the package"
+pose_port=$("$python3" -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+publish_port=$("$python3" -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+# The administrator's change: free ports (other daemons may run here) and the simulator's pty below.
+"$python3" - "$conffile" "$tmp/turntable" "$pose_port" "$publish_port" <<'EOF'
+import json, sys
+path, device, pose_port, publish_port = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+with open(path) as f:
+    config = json.load(f)
+config["device"]["serial"]["device_path"] = device
+config["pose"] = {"port": pose_port}
+config["publish"] = {"port": publish_port}
+config["log"] = {"level": "debug"}
+with open(path, "w") as f:
+    json.dump(config, f, indent=2)
+    f.write("\n")
+EOF
+changed=$(sha256sum "$conffile")
+dpkg -i "$deb" </dev/null || fail "reinstalling $deb with a changed $conffile"
+[ "$(sha256sum "$conffile")" = "$changed" ] || fail "reinstalling the package replaced the changed $conffile"
+ok "kept: $(tr -d '\n ' <"$conffile")"
+
+# --- 5. the daemon, started as the unit starts it ---------------------------------------------------
+step "the daemon started with the unit's ExecStart line"
+if [ "$daemon_packaged" = yes ]; then
+  exec_start=$(sed -n 's/^ExecStart=//p' "$unit_installed")
+  [ -n "$exec_start" ] || fail "no ExecStart= line in $unit_installed"
+  case "$exec_start" in [-@:+!]*) fail "ExecStart has a prefix this check does not emulate: $exec_start" ;; esac
+  read -ra exec_argv <<<"$exec_start"
+  unit_value() { sed -n "s/^$1=//p" "$unit_installed" | tail -n 1; }
+  if [ "$(unit_value User)" != fieldtrack ] || [ "$(unit_value Group)" != fieldtrack ]; then
+    fail "the unit does not run as User=fieldtrack Group=fieldtrack"
+  fi
+  supplementary=$(unit_value SupplementaryGroups)
+  run_umask=$(unit_value UMask)
+  runtime_mode=$(unit_value RuntimeDirectoryMode)
+  state_mode=$(unit_value StateDirectoryMode)
+
+  # What systemd does before ExecStart: RuntimeDirectory= and StateDirectory=, owned by the user.
+  install -d -m "$runtime_mode" -o fieldtrack -g fieldtrack /run/fieldtrack
+  install -d -m "$state_mode" -o fieldtrack -g fieldtrack /var/lib/fieldtrack
+  as_daemon=(setpriv --reuid=fieldtrack --regid=fieldtrack --groups="$supplementary" --inh-caps=-all
+    --bounding-set=-all --no-new-privs --)
+
+  # The simulated turntable (stream protocol, the config's baud), its pty owned by fieldtrack.
+  install -d -o fieldtrack -g fieldtrack "$tmp/sim"
+  baud=$("$python3" -c 'import json,sys; print(json.load(open(sys.argv[1]))["device"]["serial"]["baud"])' "$conffile")
+  "${as_daemon[@]}" /usr/bin/fieldtrack-sim --protocol stream --baud "$baud" --link-dir "$tmp/sim" \
+    >"$tmp/sim.log" 2>&1 &
+  pids+=($!)
+  for _ in $(seq 50); do
+    link=$(find "$tmp/sim" -type l -print -quit)
+    [ -n "$link" ] && break
+    sleep 0.1
+  done
+  [ -n "$link" ] || { cat "$tmp/sim.log" >&2; fail "fieldtrack-sim made no pty link in $tmp/sim"; }
+  ln -s "$link" "$tmp/turntable"
+
+  # The service manager's end of sd_notify: every datagram, one line per assignment.
+  "$python3" - "$tmp/notify.sock" "$tmp/notify.log" <<'EOF' &
+import os, socket, sys
+path, log = sys.argv[1], sys.argv[2]
+s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+s.bind(path)
+os.chmod(path, 0o666)
+s.settimeout(120)
+with open(log, "a", buffering=1) as out:
+    while True:
+        try:
+            data = s.recv(4096)
+        except socket.timeout:
+            break
+        for line in data.decode(errors="replace").splitlines():
+            out.write(line + "\n")
+EOF
+  pids+=($!)
+  for _ in $(seq 50); do [ -S "$tmp/notify.sock" ] && break; sleep 0.1; done
+  [ -S "$tmp/notify.sock" ] || fail "the notify listener did not bind $tmp/notify.sock"
+  : >"$tmp/notify.log"
+
+  echo "check-package: running as fieldtrack (groups $supplementary, umask $run_umask): ${exec_argv[*]}"
+  # WATCHDOG_PID is the daemon's own pid: setpriv execs, so the shell's $$ becomes fieldtrackd.
+  (umask "$run_umask" && exec env -i PATH=/usr/bin:/bin LANG=C.UTF-8 NOTIFY_SOCKET="$tmp/notify.sock" \
+    WATCHDOG_USEC=2000000 sh -c 'WATCHDOG_PID=$$ exec "$@"' sh "${as_daemon[@]}" "${exec_argv[@]}") \
+    >"$tmp/daemon.log" 2>&1 &
+  daemon=$!
+  pids+=("$daemon")
+  daemon_failed() {
+    echo "--- daemon output:" >&2
+    cat "$tmp/daemon.log" >&2
+    echo "--- sd_notify messages:" >&2
+    cat "$tmp/notify.log" >&2
+    fail "$*"
+  }
+  for _ in $(seq 150); do
+    grep -qx 'READY=1' "$tmp/notify.log" && break
+    kill -0 "$daemon" 2>/dev/null || daemon_failed "the daemon exited before READY=1"
+    sleep 0.1
+  done
+  grep -qx 'READY=1' "$tmp/notify.log" || daemon_failed "no READY=1 within 15 s"
+  ok "READY=1"
+  sleep 3 # the watchdog interval is 2 s here: WATCHDOG=1 every second
+  kill -0 "$daemon" 2>/dev/null || daemon_failed "the daemon exited after READY=1"
+  watchdogs=$(grep -cx 'WATCHDOG=1' "$tmp/notify.log" || true)
+  ((watchdogs >= 2)) || daemon_failed "$watchdogs WATCHDOG=1 in 3 s with WATCHDOG_USEC=2000000"
+  ok "$watchdogs WATCHDOG=1 in 3 s"
+
+  [ -S "$socket" ] || daemon_failed "no control socket $socket"
+  # shellcheck disable=SC2012 # ls -ld is the simplest view of mode, owner and group here
+  ls -ld /run/fieldtrack "$socket"
+  [ "$(stat -c '%a %U %G' "$socket")" = "660 fieldtrack fieldtrack" ] \
+    || daemon_failed "$socket is not mode 660 fieldtrack:fieldtrack"
+
+  # An operator: an unnamed uid whose groups include fieldtrack (as after `adduser NAME fieldtrack`).
+  operator=(setpriv --reuid=64990 --regid=64990 --groups="$gid" --no-new-privs --)
+  outsider=(setpriv --reuid=64991 --regid=64991 --clear-groups --no-new-privs --)
+  if /usr/bin/fieldtrack status --help >/dev/null 2>&1; then
+    echo "check-package: fieldtrack status --json --socket $socket, as uid 64990 in group fieldtrack"
+    "${operator[@]}" /usr/bin/fieldtrack status --json --socket "$socket" >"$tmp/status.json" 2>"$tmp/status.err" \
+      || { cat "$tmp/status.err" >&2; daemon_failed "fieldtrack status as a member of group fieldtrack"; }
+  else
+    echo "check-package: (fieldtrack has no status verb yet; asking over the socket directly)"
+    "${operator[@]}" "$python3" -c '
+import json, socket, sys
+s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+s.settimeout(5)
+s.connect(sys.argv[1])
+s.sendall(b"{\"id\":1,\"cmd\":\"status\"}\n")
+reply = b""
+while not reply.endswith(b"\n"):
+    chunk = s.recv(65536)
+    if not chunk:
+        break
+    reply += chunk
+reply = json.loads(reply)
+if not reply.get("ok"):
+    sys.exit("status refused: %s" % reply)
+json.dump(reply["result"], sys.stdout)
+' "$socket" >"$tmp/status.json" 2>"$tmp/status.err" \
+      || { cat "$tmp/status.err" >&2; daemon_failed "status over $socket as a member of group fieldtrack"; }
+  fi
+  "$python3" - "$tmp/status.json" "$daemon" "$tmp/turntable" <<'EOF' || daemon_failed "the status reply is not what the running daemon should report"
+import json, sys
+status = json.load(open(sys.argv[1]))
+status = status.get("result", status)
+pid, device = int(sys.argv[2]), sys.argv[3]
+problems = []
+if status.get("pid") != pid:
+    problems.append("pid %s, expected %d" % (status.get("pid"), pid))
+if status["device"]["path"] != device:
+    problems.append("device.path %s, expected %s" % (status["device"]["path"], device))
+if status["device"]["state"] != "connected":
+    problems.append("device.state %s (last_error %r), expected connected"
+                    % (status["device"]["state"], status["device"].get("last_error")))
+if not status["store"]["directory"].startswith("/var/lib/fieldtrack"):
+    problems.append("store.directory %s is not under /var/lib/fieldtrack" % status["store"]["directory"])
+for p in problems:
+    print("check-package: status: " + p, file=sys.stderr)
+print("check-package: status: version %s, device %s %s at %s Hz, store %s" % (
+    status.get("version"), status["device"]["path"], status["device"]["state"],
+    status["device"].get("sample_rate_hz"), status["store"]["directory"]))
+sys.exit(1 if problems else 0)
+EOF
+  ok "status answered to a member of group fieldtrack"
+  if "${outsider[@]}" "$python3" -c '
+import socket, sys
+s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+s.connect(sys.argv[1])' "$socket" 2>/dev/null; then
+    daemon_failed "a user outside group fieldtrack could connect to $socket"
+  fi
+  ok "a user outside group fieldtrack cannot connect"
+
+  kill -TERM "$daemon"
+  rc=0
+  wait "$daemon" || rc=$?
+  ((rc == 0)) || daemon_failed "the daemon exited with status $rc after SIGTERM"
+  grep -qx 'STOPPING=1' "$tmp/notify.log" && echo "check-package: (STOPPING=1 sent)"
+  ok "SIGTERM: exit status 0"
+else
+  echo "check-package: SKIPPED: the package has no /usr/bin/fieldtrackd yet (no fieldtrackd target in the build)"
+fi
+
+# --- 6. dpkg -r, dpkg -P -------------------------------------------------------------------------------
+step "dpkg -r fieldtrack"
+dpkg -r fieldtrack </dev/null || fail "dpkg -r fieldtrack"
+for f in /usr/bin/fieldtrack /usr/bin/fieldtrack-sim /usr/bin/fieldtrackd "$unit_installed" \
+  /usr/lib/sysusers.d/fieldtrack.conf /usr/share/doc/fieldtrack; do
+  need_absent "$f" "dpkg -r"
+done
+need_file "$conffile" "dpkg -r (a removed package keeps its conffiles)"
+dpkg-query -W -f='${Status}' fieldtrack | grep -q 'config-files' || fail "dpkg -r: package not in state config-files"
+[ "$(readlink /etc/systemd/system/$unit || true)" = /dev/null ] || fail "dpkg -r: the removed unit is not masked"
+ok "programs, unit and docs gone; conffile kept; unit masked"
+
+step "dpkg -P fieldtrack"
+dpkg -P fieldtrack </dev/null || fail "dpkg -P fieldtrack"
+for f in "$conffile" /etc/fieldtrack "$wants" /etc/systemd/system/$unit /var/lib/fieldtrack /run/fieldtrack; do
+  need_absent "$f" "dpkg -P"
+done
+if dpkg-query -W -f='${Status}' fieldtrack 2>/dev/null | grep -q 'installed\|config-files'; then
+  fail "dpkg -P: dpkg still knows the package"
+fi
+ok "conffile, enablement, state and runtime directories gone (user fieldtrack stays, as Debian keeps system users)"
+
+printf '\ncheck-package: all checks passed (exposure %s)\n' "$exposure"
