@@ -16,4 +16,5 @@ fi
 ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
 if [ "${1:-}" != "--sanitize" ]; then
   bash "$root/tools/lint.sh" "$build"
+  bash "$root/tools/check-package.sh" "$build"   # the unit, the .deb installed and removed, the daemon it starts
 fi
