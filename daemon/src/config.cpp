@@ -302,6 +302,11 @@ Fields<LivePathConfig> live_fields() {
        [](const Json& v, const std::string& p, L& c) {
          c.limits.max_gap = std::chrono::microseconds(std::llround(number_in(v, p, 1, 60'000) * 1000));
        }},
+      {"time_alignment",
+       [](const Json& v, const std::string& p, L& c) {
+         c.alignment = one_of<TimeAlignment>(
+             v, p, {{"interpolate", TimeAlignment::interpolate}, {"latest", TimeAlignment::latest}});
+       }},
       {"history_samples",
        [](const Json& v, const std::string& p, L& c) {
          c.history_capacity = static_cast<std::size_t>(integer_in(v, p, 16, 1 << 22));

@@ -54,7 +54,10 @@ void LivePath::set_calibration(std::shared_ptr<const LiveStation> calibration) {
 
 TrackMessage LivePath::convert(const PoseMessage& pose) {
   const transforms::UnixTime t{std::chrono::nanoseconds(pose.t_ns)};
-  const transforms::HistoryLookup lookup = history_.at(t, config_.limits);
+  transforms::HistoryLookup lookup = history_.at(t, config_.limits);
+  if (config_.alignment == TimeAlignment::latest && !history_.empty()) {
+    lookup.angles = history_.newest().angles;  // status and age still say how t_ns relates to it
+  }
   const transforms::RigidTransform T_G_P = chain_.T_G_P(lookup.angles, pose_in_camera(pose));
 
   TrackMessage track;

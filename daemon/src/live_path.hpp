@@ -20,8 +20,16 @@ struct LiveStation {
   transforms::StationPose station;
 };
 
+/// Which encoder angles a POSE is converted with.
+enum class TimeAlignment {
+  interpolate,  ///< the angles at the POSE's t_ns (the point of the daemon)
+  latest,       ///< the newest sample whatever t_ns says: lags a moving turntable by the vision latency;
+                ///< for a vision system whose t_ns cannot be trusted, and to measure what alignment buys
+};
+
 struct LivePathConfig {
   transforms::HistoryLimits limits;  // extrapolation bound, gap length
+  TimeAlignment alignment = TimeAlignment::interpolate;
   std::size_t history_capacity = 8192;
   transforms::RigidTransform T_E_C = transforms::default_T_E_C();
 };

@@ -1,0 +1,188 @@
+// Bad input and faults: malformed and oversize POSEs and control requests are refused and counted
+// without disturbing the stream; WATCH subscriptions through the daemon's track port, with spoofed
+// requests earning only the small CHALLENGE; the device unplugged and replugged under load.
+#include <atomic>
+
+#include "fixture.hpp"
+
+namespace fieldtrack::integration {
+namespace {
+
+std::string valid_pose(std::uint64_t seq) {
+  return pose_datagram("A1", seq, to_ns(drivers::host_now()), {0.0, 0.0, 100.0});
+}
+
+TEST_F(FieldtrackdTest, MalformedPosesAndControlRequestsAreCountedAndTheStreamGoesOn) {
+  start_simulator(20.0);
+  start_daemon();
+  const std::vector<std::string> bad = {
+      "not json at all",
+      "[1, 2, 3]",
+      R"({"class":"TRACK","target":"A1","seq":1,"t_ns":1,"position_m":[0,0,0]})",
+      R"({"class":"POSE","target":"A1","seq":1,"t_ns":1})",
+      R"({"class":"POSE","target":"A1","seq":1,"t_ns":1,"position_m":[0,1e999,0]})",
+      R"({"class":"POSE","target":"A1","seq":"one","t_ns":1,"position_m":[0,0,0]})",
+      std::string(9000, 'x'),
+  };
+  std::uint64_t seq = 0;
+  for (const auto& b : bad) {
+    sender_.send_to(pose_port_, valid_pose(++seq));
+    sender_.send_to(pose_port_, b);
+  }
+  sender_.send_to(pose_port_, valid_pose(++seq));
+  const auto tracks = receiver_->drain();
+  ASSERT_EQ(tracks.size(), seq) << "every good POSE gives exactly one TRACK";
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    EXPECT_EQ(tracks[i]["source_seq"].get<std::uint64_t>(), i + 1);
+    EXPECT_EQ(tracks[i]["seq"].get<std::uint64_t>(), i + 1) << "no gap in the daemon's own numbering";
+  }
+
+  // The control socket: a too-deep request, an unknown command and bad arguments are answered and
+  // the connection goes on; an oversize line is answered too_large and that connection is closed.
+  std::string deep = R"({"id":1,"cmd":"status","args":{"a":)";
+  for (int i = 0; i < 40; ++i) deep += "[";
+  for (int i = 0; i < 40; ++i) deep += "]";
+  deep += "}}";
+  control_->send_line(deep);
+  EXPECT_EQ(Json::parse(*control_->read_line())["error"]["code"], "bad_request");
+  control_->send_line("{not json");
+  EXPECT_EQ(Json::parse(*control_->read_line())["error"]["code"], "bad_request");
+  EXPECT_EQ(control_->request("calib.dance")["error"]["code"], "unknown_command");
+  const Json missing = control_->request("calib.start", {{"points", {{{"id", "P1"}, {"x", 0}, {"y", 1}}}}});
+  EXPECT_EQ(missing["error"]["code"], "bad_args");
+  EXPECT_EQ(missing["error"]["message"], "args.points[0].z: missing");
+  {
+    ControlClient big(socket_path());
+    big.send_line(R"({"id":2,"cmd":"status","args":{"pad":")" + std::string(70000, 'p') + "\"}}");
+    EXPECT_EQ(Json::parse(*big.read_line())["error"]["code"], "too_large");
+    EXPECT_FALSE(big.read_line(2s).has_value()) << "closed after too_large";
+  }
+
+  const Json status = control_->result("status");
+  const Json& dropped = status["pose"]["dropped"];
+  EXPECT_EQ(dropped["not_json"], 1);
+  EXPECT_EQ(dropped["not_object"], 1);
+  EXPECT_EQ(dropped["wrong_class"], 1);
+  EXPECT_EQ(dropped["missing_field"], 1);
+  EXPECT_EQ(dropped["non_finite"], 1);
+  EXPECT_EQ(dropped["wrong_type"], 1);
+  EXPECT_EQ(dropped["oversize"], 1);
+  EXPECT_EQ(status["pose"]["accepted"], seq);
+  const Json& errors = status["control"]["errors"];
+  EXPECT_EQ(errors["bad_request"], 2);
+  EXPECT_EQ(errors["unknown_command"], 1);
+  EXPECT_EQ(errors["bad_args"], 1);
+  EXPECT_EQ(errors["too_large"], 1);
+
+  // And the stream is as it was.
+  sender_.send_to(pose_port_, valid_pose(++seq));
+  const auto more = receiver_->drain();
+  ASSERT_EQ(more.size(), 1u);
+  EXPECT_EQ(more[0]["seq"].get<std::uint64_t>(), seq);
+  stop_daemon();
+}
+
+TEST_F(FieldtrackdTest, WatchSubscribersGetTracksAfterTheHandshakeAndSpoofersOnlyAChallenge) {
+  start_simulator(20.0);
+  start_daemon({{"publish", {{"watch", {{"lease_s", 1.0}, {"max_subscribers", 1}}}}}});
+  UdpSocket subscriber;
+  const std::string watch = R"({"class":"WATCH","enable":true})";
+  subscriber.send_to(track_port_, watch);
+  const Json challenge = Json::parse(*subscriber.receive(2s));
+  ASSERT_EQ(challenge["class"], "CHALLENGE");
+  EXPECT_LE(challenge.dump().size(), 3 * watch.size()) << "amplification bounded";
+  const std::string cookie = challenge["cookie"];
+
+  // A spoofer replaying the cookie from another port gets a fresh challenge, never tracks.
+  UdpSocket spoofer;
+  const std::string with_cookie = Json{{"class", "WATCH"}, {"enable", true}, {"cookie", cookie}}.dump();
+  spoofer.send_to(track_port_, with_cookie);
+  const auto spoof_reply = spoofer.receive(1s);
+  ASSERT_TRUE(spoof_reply.has_value());
+  EXPECT_EQ(Json::parse(*spoof_reply)["class"], "CHALLENGE");
+
+  subscriber.send_to(track_port_, with_cookie);
+  EXPECT_EQ(Json::parse(*subscriber.receive(2s))["class"], "VERSION");
+  sender_.send_to(pose_port_, valid_pose(1));
+  sender_.send_to(pose_port_, valid_pose(2));
+  auto got = subscriber.drain();
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0]["seq"], 1);
+  EXPECT_EQ(got[1]["seq"], 2);
+  EXPECT_FALSE(spoofer.receive(200ms).has_value()) << "the spoofer saw no track";
+
+  // The cap: one subscriber; a second one completing its handshake is refused.
+  UdpSocket second;
+  second.send_to(track_port_, watch);
+  const std::string second_cookie = Json::parse(*second.receive(2s))["cookie"];
+  second.send_to(track_port_, Json{{"class", "WATCH"}, {"enable", true}, {"cookie", second_cookie}}.dump());
+  EXPECT_EQ(Json::parse(*second.receive(2s))["class"], "ERROR");
+
+  // The lease runs out without renewal.
+  std::this_thread::sleep_for(1300ms);
+  sender_.send_to(pose_port_, valid_pose(3));
+  EXPECT_TRUE(subscriber.drain().empty()) << "lease expired";
+  EXPECT_EQ(control_->result("status")["publish"]["subscriptions"]["expired"], 1);
+
+  // Subscribing again, then enable:false ends it at once.
+  subscriber.send_to(track_port_, with_cookie);
+  EXPECT_EQ(Json::parse(*subscriber.receive(2s))["class"], "VERSION");
+  sender_.send_to(pose_port_, valid_pose(4));
+  EXPECT_EQ(subscriber.drain().size(), 1u);
+  subscriber.send_to(track_port_, Json{{"class", "WATCH"}, {"enable", false}, {"cookie", cookie}}.dump());
+  std::this_thread::sleep_for(100ms);
+  sender_.send_to(pose_port_, valid_pose(5));
+  EXPECT_TRUE(subscriber.drain().empty()) << "unsubscribed";
+  stop_daemon();
+}
+
+TEST_F(FieldtrackdTest, UnpluggedDeviceFlagsTracksDuringTheGapAndTheyResumeAfterIt) {
+  start_simulator(20.0);
+  start_daemon({{"device", {{"reconnect", {{"initial_delay_ms", 50}, {"max_delay_ms", 200}}}}}});
+  std::this_thread::sleep_for(500ms);
+  std::atomic<bool> sending{true};
+  std::uint64_t sent = 0;
+  std::thread poses([&] {
+    while (sending) {
+      sender_.send_to(pose_port_, valid_pose(++sent));
+      std::this_thread::sleep_for(5ms);
+    }
+  });
+  std::this_thread::sleep_for(700ms);
+  const std::int64_t unplugged = to_ns(drivers::host_now());
+  sim_->unplug();
+  std::this_thread::sleep_for(1000ms);
+  const std::int64_t replugged = to_ns(drivers::host_now());
+  sim_->replug();
+  std::this_thread::sleep_for(1500ms);
+  sending = false;
+  poses.join();
+
+  const auto tracks = receiver_->drain();
+  ASSERT_EQ(tracks.size(), sent) << "a TRACK for every POSE, through the gap too";
+  int before = 0, during = 0, after = 0;
+  for (const auto& t : tracks) {
+    const std::int64_t t_ns = t["t_ns"];
+    const std::string status = t["status"];
+    if (t_ns < unplugged - 50'000'000) {
+      EXPECT_EQ(status, "uncalibrated") << "before the unplug the encoder is fine";
+      ++before;
+    } else if (t_ns > unplugged + 50'000'000 && t_ns < replugged) {
+      EXPECT_EQ(status, "stale_encoder") << "in the gap";
+      ++during;
+    } else if (t_ns > replugged + 800'000'000) {
+      EXPECT_EQ(status, "uncalibrated") << "resumed after the replug";
+      ++after;
+    }
+  }
+  EXPECT_GT(before, 50);
+  EXPECT_GT(during, 100);
+  EXPECT_GT(after, 50);
+  const Json status = control_->result("status");
+  EXPECT_TRUE(status["device"]["connected"].get<bool>());
+  EXPECT_GE(status["device"]["counters"]["reconnects"].get<int>(), 1);
+  stop_daemon();
+}
+
+}  // namespace
+}  // namespace fieldtrack::integration
