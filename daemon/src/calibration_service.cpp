@@ -90,18 +90,21 @@ CalibrationService::CalibrationService(const SessionConfig& config, const std::f
 }
 
 void CalibrationService::register_commands(ControlCommandTable& table) {
-  table.add("calib.start", [this](const Json& args, std::shared_ptr<ControlReply> r) { start(args, r); });
-  table.add("calib.sight", [this](const Json& args, std::shared_ptr<ControlReply> r) {
+  table.add("calib.start",
+            [this](const Json& args, const std::shared_ptr<ControlReply>& r) { start(args, r); });
+  table.add("calib.sight", [this](const Json& args, const std::shared_ptr<ControlReply>& r) {
     sight(args, r, SightKind::sighting);
   });
-  table.add("calib.check",
-            [this](const Json& args, std::shared_ptr<ControlReply> r) { sight(args, r, SightKind::check); });
-  table.add("calib.solve", [this](const Json&, std::shared_ptr<ControlReply> r) { solve(r); });
-  table.add("calib.commit", [this](const Json& args, std::shared_ptr<ControlReply> r) { commit(args, r); });
-  table.add("calib.abort", [this](const Json&, std::shared_ptr<ControlReply> r) { abort(r); });
-  table.add("calib.show", [this](const Json&, std::shared_ptr<ControlReply> r) { show(r); });
+  table.add("calib.check", [this](const Json& args, const std::shared_ptr<ControlReply>& r) {
+    sight(args, r, SightKind::check);
+  });
+  table.add("calib.solve", [this](const Json&, const std::shared_ptr<ControlReply>& r) { solve(r); });
+  table.add("calib.commit",
+            [this](const Json& args, const std::shared_ptr<ControlReply>& r) { commit(args, r); });
+  table.add("calib.abort", [this](const Json&, const std::shared_ptr<ControlReply>& r) { abort(r); });
+  table.add("calib.show", [this](const Json&, const std::shared_ptr<ControlReply>& r) { show(r); });
   table.add("calib.rollback",
-            [this](const Json& args, std::shared_ptr<ControlReply> r) { rollback(args, r); });
+            [this](const Json& args, const std::shared_ptr<ControlReply>& r) { rollback(args, r); });
 }
 
 void CalibrationService::start(const Json& args, const std::shared_ptr<ControlReply>& reply) {

@@ -105,7 +105,7 @@ Daemon::Daemon(boost::asio::io_context& io, DaemonConfig config, std::filesystem
       tick_timer_(io),
       watchdog_timer_(io) {
   commands_.add("status",
-                [this](const Json&, std::shared_ptr<ControlReply> reply) { reply->finish(status()); });
+                [this](const Json&, const std::shared_ptr<ControlReply>& reply) { reply->finish(status()); });
   calibration_.register_commands(commands_);
 }
 
