@@ -120,12 +120,12 @@ void Daemon::start() {
   tracks_.start();
   driver_.start();
   arm_tick();
-  arm_watchdog();
   spdlog::info("fieldtrackd {} ready: POSE on {}:{}, TRACK on {}:{}, control {}, device {} ({})",
                daemon_version(), config_.pose.address, poses_.local_port(), config_.publish.address,
                tracks_.local_port(), control_.socket_path(), config_.device.serial.device_path,
                drivers::to_string(config_.device.protocol));
   notifier_.ready(status_line());
+  arm_watchdog();
 }
 
 void Daemon::stop() {

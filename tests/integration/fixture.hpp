@@ -72,15 +72,19 @@ class FieldtrackdTest : public ::testing::Test {
   }
 
   std::filesystem::path socket_path() const { return dir_.path() / "run" / "control.sock"; }
+  std::filesystem::path config_file() const { return dir_.path() / "fieldtrackd.json"; }
 
-  /// \brief Writes the config (base_config() merged with \p patch) and starts fieldtrackd.
-  void start_daemon(const Json& patch = Json::object()) {
+  void write_config(const Json& patch) const {
     Json config = base_config();
     config.merge_patch(patch);
-    const auto file = dir_.path() / "fieldtrackd.json";
-    std::ofstream(file) << config.dump(2);
-    daemon_ = std::make_unique<DaemonProcess>(file, socket_path(), dir_.path() / "fieldtrackd.log");
-    daemon_->start();
+    std::ofstream(config_file()) << config.dump(2);
+  }
+
+  /// \brief Writes the config (base_config() merged with \p patch) and starts fieldtrackd.
+  void start_daemon(const Json& patch = Json::object(), const std::vector<std::string>& environment = {}) {
+    write_config(patch);
+    daemon_ = std::make_unique<DaemonProcess>(config_file(), socket_path(), dir_.path() / "fieldtrackd.log");
+    daemon_->start(environment);
     control_ = std::make_unique<ControlClient>(socket_path());
     const Json status = control_->result("status");
     pose_port_ = status["pose"]["port"].get<std::uint16_t>();

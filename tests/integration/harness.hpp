@@ -200,7 +200,8 @@ class DaemonProcess {
   DaemonProcess& operator=(const DaemonProcess&) = delete;
 
   /// \brief Starts it and waits until the control socket answers a status request.
-  void start() {
+  /// \param environment extra NAME=value settings for the child (NOTIFY_SOCKET, WATCHDOG_USEC).
+  void start(const std::vector<std::string>& environment = {}) {
     const std::string binary = FIELDTRACK_BINARY_DIR "/bin/fieldtrackd";
     pid_ = ::fork();
     if (pid_ < 0) throw std::runtime_error("fork failed");
@@ -208,6 +209,7 @@ class DaemonProcess {
       const int log = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
       ::dup2(log, 2);
       ::dup2(log, 1);
+      for (const auto& setting : environment) ::putenv(const_cast<char*>(setting.c_str()));
       ::execl(binary.c_str(), binary.c_str(), "--config", config_.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
@@ -232,6 +234,7 @@ class DaemonProcess {
   /// \brief SIGTERM and wait; returns the exit status (128 + signal if it died of one).
   int terminate() { return stop_with(SIGTERM); }
   int kill_hard() { return stop_with(SIGKILL); }
+  void signal(int signal) const { ::kill(pid_, signal); }
   bool running() const { return pid_ > 0; }
   pid_t pid() const { return pid_; }
 
