@@ -20,5 +20,9 @@ inline constexpr int kExitDegenerate = 3;  // geometry cannot determine the solu
 int fail(int status, std::string_view reason);
 
 int run_solve(const Args& args);
+int run_status(const Args& args);
+int run_calib(const Args& args);
+int run_calibrate(const Args& args);
+int run_watch(const Args& args);
 
 }  // namespace fieldtrack::cli

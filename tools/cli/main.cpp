@@ -22,7 +22,13 @@ constexpr std::string_view kUsage =
     "usage: fieldtrack <verb> [options]\n"
     "\n"
     "verbs:\n"
+    "  status [--json] the running daemon: device, calibration, session, rates, drops\n"
+    "  calibrate --points FILE\n"
+    "                  guided calibration at a terminal: prompts, progress, result, confirm\n"
+    "  calib CMD       one calibration step: start, sight, solve, commit, abort, show,\n"
+    "                  check, rollback ('fieldtrack calib --help')\n"
     "  solve FILE|-    solve a calibration problem offline (JSON in, JSON out)\n"
+    "  watch [--json]  subscribe to the daemon's tracks and show them live\n"
     "\n"
     "Run 'fieldtrack <verb> --help' for the options of a verb.\n";
 
@@ -32,7 +38,8 @@ struct Verb {
 };
 
 constexpr Verb kVerbs[] = {
-    {"solve", run_solve},
+    {"solve", run_solve},         {"status", run_status}, {"calib", run_calib},
+    {"calibrate", run_calibrate}, {"watch", run_watch},
 };
 
 }  // namespace
