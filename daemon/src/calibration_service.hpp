@@ -65,7 +65,7 @@ class CalibrationService {
   CalibrationStore store_;
   Install install_;
   std::optional<StoredCalibration> live_;
-  std::string load_problem_;  ///< why the daemon runs uncalibrated at start, if it does
+  std::string load_problem_;                   ///< why the daemon runs uncalibrated at start, if it does
   std::shared_ptr<ControlReply> sight_reply_;  ///< the request of the sight or check in progress
 };
 
