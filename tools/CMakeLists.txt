@@ -20,3 +20,4 @@ target_link_libraries(fieldtrack_cli_views PUBLIC fieldtrack::daemon nlohmann_js
 fieldtrack_target_defaults(fieldtrack_cli_views)
 target_link_libraries(fieldtrack PRIVATE fieldtrack_cli_views)
 add_subdirectory(sim)
+add_subdirectory(demo)

@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
-# The main job, end to end on what exists so far: builds fieldtrack and solves the shipped
-# calibration problems offline (the interfaces.md example and a six-mark runway survey).
+# The main job, end to end: builds fieldtrack, then runs fieldtrack-demo — the real fieldtrackd
+# against a simulated turntable (pty) and a simulated vision system (UDP): guided calibration over
+# the control socket, an approach tracked with the turntable following the aircraft, and a summary
+# of the daemon's output against the simulator's truth. Arguments go to fieldtrack-demo (--help).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bash "$root/tools/setup.sh" "$root/build" >/dev/null
-for problem in two_points six_points; do
-  echo "== fieldtrack solve docs/examples/$problem.json"
-  "$root/build/bin/fieldtrack" solve "$root/docs/examples/$problem.json"
-done
+exec "$root/build/bin/fieldtrack-demo" "$@"

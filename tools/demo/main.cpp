@@ -1,0 +1,237 @@
+// fieldtrack-demo: the whole job end to end on one machine, without hardware. It starts a simulated
+// turntable on a pty and the real fieldtrackd with a generated config, calibrates through the
+// control socket as an operator would, flies an approach with the turntable following the aircraft
+// while a simulated vision system sends POSEs, and ends with the daemon's output compared with the
+// simulator's truth. Exit 0 when the calibration meets 0.1° / 0.8 %, no TRACK was lost and the
+// daemon stopped cleanly; 1 otherwise; 2 for a bad command line.
+#include <unistd.h>
+
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <variant>
+
+#include "calibration_flow.hpp"
+#include "console.hpp"
+#include "control.hpp"
+#include "demo_error.hpp"
+#include "fieldtrack/drivers/simulator.hpp"
+#include "fieldtrack/transforms/angles.hpp"
+#include "flight.hpp"
+#include "processes.hpp"
+#include "scenario.hpp"
+#include "summary.hpp"
+
+namespace fieldtrack::demo {
+namespace {
+
+using Json = nlohmann::json;
+using namespace std::chrono_literals;
+
+constexpr std::string_view kUsage =
+    "usage: fieldtrack-demo [--flight-seconds S] [--json] [--daemon PATH] [--seed N] [--keep-temp]\n"
+    "\n"
+    "Runs fieldtrackd against a simulated turntable (a pty) and a simulated vision system (UDP):\n"
+    "guided calibration over the control socket, an approach tracked for S seconds, and a summary\n"
+    "of the daemon's output against the simulator's truth. No hardware, no root.\n"
+    "\n"
+    "  --flight-seconds S  length of the tracked flight, 2..40 (default 20)\n"
+    "  --json              the summary as one JSON object on standard output (the rest on stderr)\n"
+    "  --daemon PATH       the fieldtrackd to run (default: the one beside this program)\n"
+    "  --seed N            seed of every simulated noise (default 1)\n"
+    "  --keep-temp         keep the temporary directory (config, daemon log, calibration store)\n"
+    "\n"
+    "Exit status: 0 the calibration met 0.1° / 0.8 %, no track was lost and the daemon stopped\n"
+    "cleanly; 1 it did not, or the demo could not run; 2 a bad command line.\n";
+
+struct Options {
+  double flight_s = 20.0;
+  bool json = false;
+  std::filesystem::path daemon;
+  std::uint64_t seed = 1;
+  bool keep_temp = false;
+};
+
+template <typename T>
+std::optional<T> parse_number(std::string_view text) {
+  T value{};
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+/// \brief The options, or a reason for the usage error.
+std::variant<Options, std::string> parse_options(int argc, char** argv) {
+  Options o;
+  o.daemon = std::filesystem::read_symlink("/proc/self/exe").parent_path() / "fieldtrackd";
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (arg == "--json") {
+      o.json = true;
+    } else if (arg == "--keep-temp") {
+      o.keep_temp = true;
+    } else if (arg == "--flight-seconds" && has_value) {
+      const auto s = parse_number<double>(argv[++i]);
+      if (!s || !(*s >= 2.0 && *s <= 40.0))
+        return "--flight-seconds: expected 2..40, got \"" + std::string(argv[i]) + "\"";
+      o.flight_s = *s;
+    } else if (arg == "--seed" && has_value) {
+      const auto n = parse_number<std::uint64_t>(argv[++i]);
+      if (!n) return "--seed: expected a non-negative integer, got \"" + std::string(argv[i]) + "\"";
+      o.seed = *n;
+    } else if (arg == "--daemon" && has_value) {
+      o.daemon = argv[++i];
+    } else {
+      return "unknown or incomplete argument \"" + std::string(arg) + "\"";
+    }
+  }
+  return o;
+}
+
+Json daemon_config(const drivers::Simulator& simulator, const std::filesystem::path& dir,
+                   std::uint16_t track_port) {
+  return {{"device",
+           {{"protocol", "stream"},
+            {"serial", {{"device_path", simulator.path()}, {"baud", simulator.config().baud}}},
+            // The latch-to-wire latency is a property of the device, configured as for a real one.
+            {"fixed_latency_us", simulator.config().latency.count()}}},
+          {"pose", {{"port", 0}}},
+          {"publish", {{"port", 0}, {"destinations", {{{"address", "127.0.0.1"}, {"port", track_port}}}}}},
+          {"control", {{"socket_path", (dir / "run" / "control.sock").string()}}},
+          // Quick sightings for a demo: 0.3 s of stillness, 100 samples (0.1 s at 1 kHz).
+          {"calibration", {{"stationary_time_ms", 300}, {"average_samples", 100}, {"sight_timeout_s", 20}}},
+          {"state_dir", (dir / "state").string()},
+          {"log", {{"target", "console"}, {"level", "info"}}}};
+}
+
+/// Connects once the daemon's control socket answers `status`.
+std::unique_ptr<ControlClient> connect_when_ready(DaemonProcess& daemon, const std::string& socket_path) {
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (!daemon.running()) throw DemoError("fieldtrackd exited at start; its log:\n" + daemon.log_tail());
+    try {
+      auto link = std::make_unique<ControlClient>(socket_path);
+      must_succeed(*link, "status");
+      return link;
+    } catch (const std::runtime_error&) {  // not listening yet (cli::ClientError), or not answering
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  throw DemoError("fieldtrackd did not answer on " + socket_path + " within 20 s; its log:\n" +
+                  daemon.log_tail());
+}
+
+drivers::SimulatorConfig simulator_config(const Scenario& scenario, const std::filesystem::path& dir,
+                                          std::uint64_t seed) {
+  drivers::SimulatorConfig sc;
+  sc.protocol = drivers::Protocol::kStream;
+  sc.baud = 921600;
+  sc.stream_rate_hz = 1000.0;
+  sc.noise_arcsec = scenario.encoder_noise_arcsec;
+  sc.station = scenario.station;
+  sc.link_dir = (dir / "dev").string();
+  sc.seed = seed;
+  std::filesystem::create_directories(sc.link_dir);
+  return sc;
+}
+
+void print_scenario(Console& console, const Scenario& s) {
+  console.line("== fieldtrack demo: fieldtrackd, a simulated turntable and a simulated vision system");
+  console.line("  truth (the daemon is not told): station at (%.1f, %.1f, %.1f) m, heading %.2f°",
+               s.station.position_m.x(), s.station.position_m.y(), s.station.position_m.z(),
+               transforms::rad_to_deg(s.station.heading_rad));
+  console.line("  encoder: stream protocol, 1 kHz, %.0f″ noise per reading; operator centres a mark to %.0f″",
+               s.encoder_noise_arcsec, s.operator_pointing_sigma_arcsec);
+  console.line("  vision: %.0f µrad lateral, %.2f%% of range in depth, %lld–%lld ms from exposure to POSE",
+               s.vision.lateral_sigma_rad * 1e6, 100 * s.vision.depth_sigma_fraction,
+               static_cast<long long>(s.vision.min_latency.count()),
+               static_cast<long long>(s.vision.max_latency.count()));
+}
+
+int run(const Options& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::FILE* out = options.json ? stderr : stdout;
+  Console console(out, ::isatty(::fileno(out)) != 0);
+  const Scenario scenario = make_scenario(options.flight_s);
+  std::mt19937_64 rng(options.seed);
+  TempDir dir;
+  if (options.keep_temp) dir.keep();
+  print_scenario(console, scenario);
+
+  auto owned_simulator =
+      std::make_unique<drivers::Simulator>(simulator_config(scenario, dir.path(), options.seed));
+  drivers::Simulator& simulator = *owned_simulator;
+  UdpSocket receiver;
+  UdpSocket sender;
+  const auto config_file = dir.path() / "fieldtrackd.json";
+  const Json config = daemon_config(simulator, dir.path(), receiver.port());
+  std::ofstream(config_file) << config.dump(2) << '\n';
+  DaemonProcess daemon(options.daemon, config_file, dir.path() / "fieldtrackd.log");
+  daemon.start();
+  Summary summary;
+  try {
+    auto control = connect_when_ready(daemon, config["control"]["socket_path"].get<std::string>());
+    const Json status = must_succeed(*control, "status");
+    const auto pose_port = status["pose"]["port"].get<std::uint16_t>();
+    console.line("  fieldtrackd (pid %d) reads %s; POSE port %u, TRACKs to port %u; files in %s",
+                 status.value("pid", 0), simulator.path().c_str(), pose_port, receiver.port(),
+                 dir.path().c_str());
+
+    console.line("\n== 1. Guided calibration over the control socket");
+    const CalibrationRun calibration = run_guided_calibration(*control, simulator, scenario, console, rng);
+
+    console.line("\n== 2. Tracking: %s and %s, the turntable following %s",
+                 scenario.targets[0].description.c_str(), scenario.targets[1].description.c_str(),
+                 scenario.targets[0].id.c_str());
+    const FlightRecord flight = fly(simulator, scenario, sender, pose_port, receiver, console, rng);
+
+    const Json live = must_succeed(*control, "calib.show")["live"];
+    if (!live.is_object()) throw DemoError("calib.show: no live calibration after the commit");
+    summary = summarize(scenario, live, calibration, flight, simulator);
+    summary.daemon_counters = must_succeed(*control, "status")["tracks"];
+  } catch (const std::exception&) {
+    console.line("fieldtrackd's log (last lines):\n%s", daemon.log_tail().c_str());
+    throw;
+  }
+  summary.daemon_exit_status = daemon.terminate();
+  if (summary.daemon_exit_status != 0) console.line("fieldtrackd's log:\n%s", daemon.log_tail().c_str());
+  owned_simulator.reset();
+  summary.temp_dir_removed = !options.keep_temp && dir.remove();
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  judge(summary);
+  print_summary(console, scenario, summary);
+  if (options.json) std::cout << summary_json(scenario, summary).dump(2) << std::endl;
+  return summary.failures.empty() ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace fieldtrack::demo
+
+int main(int argc, char** argv) {
+  using namespace fieldtrack::demo;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string_view(argv[i]) == "--help" || std::string_view(argv[i]) == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+  }
+  const auto parsed = parse_options(argc, argv);
+  if (const auto* reason = std::get_if<std::string>(&parsed)) {
+    std::cerr << "fieldtrack-demo: error: " << *reason << '\n' << kUsage;
+    return 2;
+  }
+  try {
+    return run(std::get<Options>(parsed));
+  } catch (const std::exception& e) {
+    std::cerr << "fieldtrack-demo: error: " << e.what() << '\n';
+    return 1;
+  }
+}
