@@ -2,6 +2,7 @@
 // without disturbing the stream; WATCH subscriptions through the daemon's track port, with spoofed
 // requests earning only the small CHALLENGE; the device unplugged and replugged under load.
 #include <atomic>
+#include <set>
 
 #include "fixture.hpp"
 
@@ -79,6 +80,36 @@ TEST_F(FieldtrackdTest, MalformedPosesAndControlRequestsAreCountedAndTheStreamGo
   const auto more = receiver_->drain();
   ASSERT_EQ(more.size(), 1u);
   EXPECT_EQ(more[0]["seq"].get<std::uint64_t>(), seq);
+  stop_daemon();
+}
+
+// docs/protocol.md §9 documents each command under a heading "### 9.n `cmd`[, `cmd`]"; the daemon
+// names the commands it has in its unknown_command answer. The two sets must be the same.
+TEST_F(FieldtrackdTest, ProtocolDocsDocumentExactlyTheCommandsTheDaemonHas) {
+  start_simulator(20.0);
+  start_daemon();
+  const std::string message = control_->request("no.such.command")["error"]["message"];
+  const std::string marker = "(known: ";
+  const auto begin = message.find(marker);
+  ASSERT_NE(begin, std::string::npos) << message;
+  std::set<std::string> served;
+  std::stringstream list(message.substr(begin + marker.size(), message.size() - begin - marker.size() - 1));
+  for (std::string name; std::getline(list, name, ',');)
+    served.insert(name.substr(name.find_first_not_of(' ')));
+
+  std::ifstream docs(FIELDTRACK_SOURCE_DIR "/docs/protocol.md");
+  ASSERT_TRUE(docs);
+  std::set<std::string> documented;
+  for (std::string line; std::getline(docs, line);) {
+    if (line.rfind("### 9.", 0) != 0) continue;
+    for (auto open = line.find('`'); open != std::string::npos; open = line.find('`', open + 1)) {
+      const auto close = line.find('`', open + 1);
+      documented.insert(line.substr(open + 1, close - open - 1));
+      open = close;
+    }
+  }
+  EXPECT_EQ(served, documented);
+  EXPECT_GE(served.size(), 9u);
   stop_daemon();
 }
 
