@@ -185,7 +185,22 @@ TEST_F(FieldtrackdTest, UnpluggedDeviceFlagsTracksDuringTheGapAndTheyResumeAfter
   std::this_thread::sleep_for(1000ms);
   const std::int64_t replugged = to_ns(drivers::host_now());
   sim_->replug();
-  std::this_thread::sleep_for(1500ms);
+  // Back when the daemon says so: reconnected (backoff ≤ 200 ms) and samples fresh again. On a loaded
+  // machine that can take a second; what is tested is that the tracks follow it, not how fast.
+  std::int64_t recovered = 0;
+  const auto give_up = std::chrono::steady_clock::now() + 10s;
+  while (recovered == 0 && std::chrono::steady_clock::now() < give_up) {
+    const Json device = control_->result("status")["device"];
+    if (device["connected"].get<bool>() && device["counters"]["reconnects"].get<int>() >= 1 &&
+        !device["last_sample_age_ms"].is_null() && device["last_sample_age_ms"].get<double>() < 10.0) {
+      recovered = to_ns(drivers::host_now());
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_NE(recovered, 0) << "the device did not come back within 10 s: " << daemon_->log();
+  std::printf("samples fresh again %.0f ms after the replug\n",
+              static_cast<double>(recovered - replugged) / 1e6);
+  std::this_thread::sleep_for(700ms);
   sending = false;
   poses.join();
 
@@ -201,7 +216,7 @@ TEST_F(FieldtrackdTest, UnpluggedDeviceFlagsTracksDuringTheGapAndTheyResumeAfter
     } else if (t_ns > unplugged + 50'000'000 && t_ns < replugged) {
       EXPECT_EQ(status, "stale_encoder") << "in the gap";
       ++during;
-    } else if (t_ns > replugged + 800'000'000) {
+    } else if (t_ns > recovered + 100'000'000) {
       EXPECT_EQ(status, "uncalibrated") << "resumed after the replug";
       ++after;
     }
