@@ -400,7 +400,8 @@ Fields<ControlConfig> control_fields() {
        }},
       {"max_request_bytes",
        [](const Json& v, const std::string& p, C& c) {
-         c.max_request_bytes = static_cast<std::size_t>(integer_in(v, p, 256, 16 * 1024 * 1024));
+         c.max_request_bytes =
+             static_cast<std::size_t>(integer_in(v, p, 256, std::int64_t{16} * 1024 * 1024));
        }},
       {"max_depth", [](const Json& v, const std::string& p,
                        C& c) { c.max_depth = static_cast<int>(integer_in(v, p, 2, 64)); }},

@@ -110,7 +110,11 @@ Daemon::Daemon(boost::asio::io_context& io, DaemonConfig config, std::filesystem
 }
 
 Daemon::~Daemon() {
-  stop();
+  try {
+    stop();
+  } catch (const std::exception&) {
+    // Only logging can throw here, while everything is being closed anyway: nothing left to do.
+  }
 }
 
 void Daemon::start() {
@@ -313,7 +317,8 @@ std::string Daemon::reload() {
           config_.calibration = fresh.calibration;
           applied.push_back(key);
         } else {
-          restart.push_back(key + " (" + why + ")");
+          restart.push_back(key);
+          restart.back().append(" (").append(why).append(")");
         }
       } else {
         restart.push_back(key);
@@ -323,7 +328,10 @@ std::string Daemon::reload() {
     for (const auto& key : applied) config_json_[key] = section_of(fresh_json, key);
     auto join = [](const std::vector<std::string>& items) {
       std::string s;
-      for (const auto& i : items) s += (s.empty() ? "" : ", ") + i;
+      for (const auto& i : items) {
+        if (!s.empty()) s += ", ";
+        s += i;
+      }
       return s;
     };
     line = "reload: " + (applied.empty() ? std::string("nothing to apply") : "applied " + join(applied));
