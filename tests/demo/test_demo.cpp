@@ -67,21 +67,23 @@ TEST(Demo, FastRunCalibratesWithinThreeSigmaAndTracksBothTargetsWithoutLoss) {
   EXPECT_EQ(ok + t["statuses"].value("extrapolated", std::size_t{0}), poses) << t["statuses"].dump();
   EXPECT_GE(ok, poses * 9 / 10) << "most tracks are interpolated between two encoder samples: "
                                 << t["statuses"].dump();
-  // The angles each TRACK used, against the turntable's true angles at its t_ns: the noise of one
+  // The angles each `ok` TRACK used, against the turntable's true angles at its t_ns: the noise of one
   // interpolated 20″ reading. The turntable turns at about 0.7°/s here, so angles taken 30 ms off
-  // (the vision latency) would be 75″ off.
+  // (the vision latency) would be 75″ off. An extrapolated TRACK says it may be off, so it is not judged.
+  EXPECT_EQ(t["angle_rms_arcsec"]["tracks"].get<std::size_t>(), ok);
   EXPECT_LT(t["angle_rms_arcsec"]["azimuth"].get<double>(), 30.0);
   EXPECT_LT(t["angle_rms_arcsec"]["elevation"].get<double>(), 30.0);
 
-  // Track position error. Two parts: per-track noise (vision: 0.1 % of range in depth, 30 µrad across;
-  // encoder: 20″ per axis), whose RMS over hundreds of independent tracks is within a few percent of
-  // its expectation; and the calibration's error, one draw shared by every track, within 3σ of the
-  // daemon's own 1σ (station position, and heading times the horizontal range). 15 % on top covers the
+  // Track position error, over the TRACKs that say `ok`. Two parts: per-track noise (vision: 0.1 % of range
+  // in depth, 30 µrad across; encoder: 20″ per axis), whose RMS over hundreds of independent tracks is within
+  // a few percent of its expectation; and the calibration's error, one draw shared by every track, within 3σ
+  // of the daemon's own 1σ (station position, and heading times the horizontal range). 15 % on top covers the
   // linearisation and the finite sample.
   ASSERT_EQ(s["targets"].size(), 2u);
   for (const Json& target : s["targets"]) {
     SCOPED_TRACE(target.dump());
     EXPECT_EQ(target["tracks"], target["poses"]);
+    EXPECT_GE(target["judged"].get<std::size_t>(), target["tracks"].get<std::size_t>() * 9 / 10);
     const double noise = target["expected_noise_rms_m"].get<double>();
     const double calibration = target["calibration_sigma_rms_m"].get<double>();
     EXPECT_GT(noise, 0.0);

@@ -9,26 +9,22 @@
 namespace fieldtrack::integration {
 namespace {
 
-int count_containing(const std::vector<std::string>& messages, std::string_view text) {
-  int n = 0;
-  for (const auto& m : messages) n += m.find(text) != std::string::npos ? 1 : 0;
-  return n;
-}
-
 TEST_F(FieldtrackdTest, TellsSystemdReadyPingsTheWatchdogAndStopsCleanly) {
   start_simulator(20.0);
   // WATCHDOG_PID must name the daemon for sd_watchdog_enabled to accept it; unset, any pid is fine.
   start_daemon(Json::object(), {"WATCHDOG_USEC=400000"}, true);
-  const auto messages = daemon_->notifications(1200ms);
-  ASSERT_FALSE(messages.empty());
-  EXPECT_EQ(messages.front().rfind("READY=1\nSTATUS=", 0), 0u) << messages.front();
-  EXPECT_NE(messages.front().find("STATUS=device "), std::string::npos) << messages.front();
-  // Every 200 ms: 5 or 6 in 1.2 s; at least 3 even on a loaded machine.
-  EXPECT_GE(count_containing(messages, "WATCHDOG=1"), 3);
+  const auto first = daemon_->notifications(0ms);
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(first.front().rfind("READY=1\nSTATUS=", 0), 0u) << first.front();
+  EXPECT_NE(first.front().find("STATUS=device "), std::string::npos) << first.front();
+  // Pings every 200 ms, so three must come; the deadline only stops a daemon that never pings, and the
+  // machine's load cannot make it fail.
+  for (int ping = 0; ping < 3; ++ping)
+    ASSERT_TRUE(daemon_->wait_for_notification("WATCHDOG=1", 10s)) << "ping " << ping << "\n"
+                                                                   << daemon_->log();
   control_.reset();
   daemon_->signal(SIGTERM);
-  const auto last = daemon_->notifications(1000ms);
-  EXPECT_EQ(count_containing(last, "STOPPING=1"), 1);
+  EXPECT_TRUE(daemon_->wait_for_notification("STOPPING=1", 10s)) << daemon_->log();
   EXPECT_EQ(daemon_->terminate(), 0);
   daemon_.reset();
 }

@@ -43,14 +43,15 @@ void print_calibration(Console& console, const CalibrationError& c) {
 }
 
 void print_tracks(Console& console, const Scenario& scenario, const Summary& s) {
-  console.line("Tracks: each TRACK's position_m against the target's true position at its t_ns:");
-  console.line("  {:<4} {:<24} {:>6} {:>6} {:>13} {:>7} {:>7} {:>9} {:>9}  {}", "id", "target", "POSEs",
-               "TRACKs", "range m", "RMS m", "max m", "RMS/range", "max/range",
+  console.line("Tracks: each `ok` TRACK's position_m against the target's true position at its t_ns:");
+  console.line("  {:<4} {:<24} {:>6} {:>6} {:>6} {:>13} {:>7} {:>7} {:>9} {:>9}  {}", "id", "target", "POSEs",
+               "TRACKs", "ok", "range m", "RMS m", "max m", "RMS/range", "max/range",
                "expected RMS: noise, calibration 1σ");
   for (const TargetError& e : s.targets)
     console.line(
-        "  {:<4} {:<24} {:6} {:6} {:6.0f}–{:<6.0f} {:7.2f} {:7.2f} {:8.3f}% {:8.3f}%  {:.2f} m, {:.2f} m",
-        e.id, e.description, e.poses, e.tracks, e.range_min_m, e.range_max_m, e.rms_m, e.max_m,
+        "  {:<4} {:<24} {:6} {:6} {:6} {:6.0f}–{:<6.0f} {:7.2f} {:7.2f} {:8.3f}% {:8.3f}%  {:.2f} m, {:.2f} "
+        "m",
+        e.id, e.description, e.poses, e.tracks, e.judged, e.range_min_m, e.range_max_m, e.rms_m, e.max_m,
         100 * e.rms_fraction_of_range, 100 * e.max_fraction_of_range, e.expected_noise_rms_m,
         e.calibration_sigma_rms_m);
   const Traffic& t = s.traffic;
@@ -61,9 +62,9 @@ void print_tracks(Console& console, const Scenario& scenario, const Summary& s) 
   for (const auto& [status, count] : t.statuses) statuses += fmt::format(" {} {}", status, count);
   console.line("  TRACK statuses:{}", statuses.empty() ? " none" : statuses);
   console.line(
-      "  TRACK angles vs the turntable's true angles at t_ns: RMS {:.1f}″ azimuth, {:.1f}″ elevation "
-      "(one encoder reading: {:.0f}″ 1σ)",
-      t.azimuth_rms_arcsec, t.elevation_rms_arcsec, scenario.encoder_noise_arcsec);
+      "  `ok` TRACK angles vs the turntable's true angles at t_ns: RMS {:.1f}″ azimuth, {:.1f}″ elevation "
+      "over {} (one encoder reading: {:.0f}″ 1σ)",
+      t.azimuth_rms_arcsec, t.elevation_rms_arcsec, t.angles_judged, scenario.encoder_noise_arcsec);
   console.line("  POSE sent → TRACK received: p50 {:.2f} ms, p99 {:.2f} ms, max {:.2f} ms", t.latency_p50_ms,
                t.latency_p99_ms, t.latency_max_ms);
   const Json& c = s.daemon_counters;
@@ -129,6 +130,7 @@ Json summary_json(const Scenario& scenario, const Summary& s) {
                        {"description", e.description},
                        {"poses", e.poses},
                        {"tracks", e.tracks},
+                       {"judged", e.judged},
                        {"range_m", {e.range_min_m, e.range_max_m}},
                        {"rms_m", e.rms_m},
                        {"max_m", e.max_m},
@@ -150,7 +152,10 @@ Json summary_json(const Scenario& scenario, const Summary& s) {
       {"t_ns_mismatches", t.t_ns_mismatches},
       {"statuses", t.statuses},
       {"latency_ms", {{"p50", t.latency_p50_ms}, {"p99", t.latency_p99_ms}, {"max", t.latency_max_ms}}},
-      {"angle_rms_arcsec", {{"azimuth", t.azimuth_rms_arcsec}, {"elevation", t.elevation_rms_arcsec}}}};
+      {"angle_rms_arcsec",
+       {{"azimuth", t.azimuth_rms_arcsec},
+        {"elevation", t.elevation_rms_arcsec},
+        {"tracks", t.angles_judged}}}};
   const VisionModel& v = scenario.vision;
   Json scenario_json = {{"flight_s", scenario.flight_s},
                         {"encoder_noise_arcsec", scenario.encoder_noise_arcsec},

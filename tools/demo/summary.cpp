@@ -60,9 +60,10 @@ CalibrationError calibration_error(const Scenario& scenario, const Json& live, c
   return e;
 }
 
-/// Per target: error sums over its matched TRACKs.
+/// Per target: its matched TRACKs, and error sums over those that say `ok`.
 struct TargetSums {
-  std::size_t n = 0;
+  std::size_t matched = 0;
+  std::size_t n = 0;  ///< of them `ok`: the tracks whose error is judged
   double error2 = 0.0, fraction2 = 0.0, noise2 = 0.0, calibration2 = 0.0;
   double max_m = 0.0, max_fraction = 0.0;
   double range_min = 1e300, range_max = 0.0;
@@ -118,6 +119,7 @@ Summary summarize(const Scenario& scenario, const Json& live, const CalibrationR
   std::vector<TargetSums> sums(scenario.targets.size());
   std::vector<double> latencies_ms;
   double az2 = 0.0, el2 = 0.0;
+  std::size_t judged = 0;
   std::set<std::pair<std::string, std::uint64_t>> matched;
   for (const auto& r : flight.tracks) {
     if (!r.track.is_object()) {
@@ -136,6 +138,11 @@ Summary summarize(const Scenario& scenario, const Json& live, const CalibrationR
     const PoseSent& pose = *it->second;
     if (track.value("t_ns", std::int64_t{0}) != pose.exposure.time_since_epoch().count()) ++t.t_ns_mismatches;
     latencies_ms.push_back(std::chrono::duration<double, std::milli>(r.received_at - pose.sent_at).count());
+    ++sums[pose.target].matched;
+    // Only a TRACK that says `ok` claims its angles are right; any other status says they may be off,
+    // and the statuses count those.
+    if (track.value("status", std::string()) != "ok") continue;
+    ++judged;
     const Json& p = track["position_m"];
     const Eigen::Vector3d position(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
     const Eigen::Vector3d truth = scenario.targets[pose.target].position_at(
@@ -153,8 +160,9 @@ Summary summarize(const Scenario& scenario, const Json& live, const CalibrationR
   t.latency_p50_ms = percentile(latencies_ms, 0.50);
   t.latency_p99_ms = percentile(latencies_ms, 0.99);
   t.latency_max_ms = percentile(latencies_ms, 1.0);
-  t.azimuth_rms_arcsec = rms(az2, matched.size());
-  t.elevation_rms_arcsec = rms(el2, matched.size());
+  t.angles_judged = judged;
+  t.azimuth_rms_arcsec = rms(az2, judged);
+  t.elevation_rms_arcsec = rms(el2, judged);
   for (std::size_t i = 0; i < scenario.targets.size(); ++i) {
     const TargetSums& ts = sums[i];
     TargetError e;
@@ -162,7 +170,8 @@ Summary summarize(const Scenario& scenario, const Json& live, const CalibrationR
     e.description = scenario.targets[i].description;
     e.poses = static_cast<std::size_t>(std::count_if(flight.poses.begin(), flight.poses.end(),
                                                      [i](const PoseSent& p) { return p.target == i; }));
-    e.tracks = ts.n;
+    e.tracks = ts.matched;
+    e.judged = ts.n;
     e.range_min_m = ts.n ? ts.range_min : 0.0;
     e.range_max_m = ts.range_max;
     e.rms_m = rms(ts.error2, ts.n);

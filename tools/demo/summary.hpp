@@ -42,6 +42,7 @@ struct TargetError {
   std::string description;
   std::size_t poses = 0;
   std::size_t tracks = 0;  ///< TRACKs matched to one of its POSEs
+  std::size_t judged = 0;  ///< of them `ok`: the errors below are over these
   double range_min_m = 0.0;
   double range_max_m = 0.0;
   double rms_m = 0.0;
@@ -69,6 +70,7 @@ struct Traffic {
   double latency_p50_ms = 0.0;
   double latency_p99_ms = 0.0;
   double latency_max_ms = 0.0;
+  std::size_t angles_judged = 0;    ///< matched TRACKs that say `ok`, over which the RMS below runs
   double azimuth_rms_arcsec = 0.0;  ///< TRACK angles vs the turntable's true angles at t_ns
   double elevation_rms_arcsec = 0.0;
 };
