@@ -4,6 +4,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
+SECONDS=0
 if [ "${1:-}" = "--sanitize" ]; then
   build="$root/build-asan"
   bash "$root/tools/setup.sh" "$build" -DFIELDTRACK_SANITIZE=ON -DFIELDTRACK_BUILD_BENCH=OFF
@@ -13,8 +14,14 @@ else
   build="$root/build"
   bash "$root/tools/setup.sh" "$build"
 fi
-ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
+echo "test: setup and build took $SECONDS s"
+stage() {  # stage NAME COMMAND...: runs it and says how long it took, for CI's budget
+  local start=$SECONDS
+  "${@:2}"
+  echo "test: $1 took $((SECONDS - start)) s (load $(cut -d' ' -f1-3 /proc/loadavg))"
+}
+stage ctest ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
 if [ "${1:-}" != "--sanitize" ]; then
-  bash "$root/tools/lint.sh" "$build"
-  bash "$root/tools/check-package.sh" "$build"   # the unit, the .deb installed and removed, the daemon it starts
+  stage lint bash "$root/tools/lint.sh" "$build"
+  stage package bash "$root/tools/check-package.sh" "$build"   # the unit, the .deb installed and removed, the daemon it starts
 fi
