@@ -9,9 +9,12 @@ fieldtrack_add_library(calib
     src/least_squares.cpp
     src/seed.cpp
     src/snooping.cpp
+    src/statistics.cpp
+    src/model_test.cpp
     src/validate.cpp
     src/warnings.cpp
     src/solve.cpp
     src/predictor.cpp
   PUBLIC fieldtrack::transforms Eigen3::Eigen
-  PRIVATE fmt::fmt)
+  PRIVATE fmt::fmt
+  INTERNAL)

@@ -16,8 +16,10 @@
 #include "determinacy.hpp"
 #include "fieldtrack/transforms/angles.hpp"
 #include "least_squares.hpp"
+#include "model_test.hpp"
 #include "seed.hpp"
 #include "snooping.hpp"
+#include "statistics.hpp"
 #include "validate.hpp"
 #include "warnings.hpp"
 
@@ -77,6 +79,10 @@ Solution make_solution(const Problem& problem, const PreparedProblem& prepared, 
     solution.residuals.push_back(std::move(residual));
   }
   solution.rms_rad = std::sqrt(sum_squares / (2.0 * static_cast<double>(kept.size())));
+  solution.sigma_rad = problem.sigma_rad;
+  solution.model_requested = problem.model;
+  solution.global_test =
+      detail::global_test(solution.residuals, problem.sigma_rad, parameter_count(problem.model));
 
   const int kept_observations = 2 * static_cast<int>(kept.size());
   solution.warnings = detail::geometry_warnings(problem, prepared, determinacy, kept_observations);
@@ -125,10 +131,11 @@ std::string sighting_name(const Problem& problem, int i) {
 constexpr double kUnresolvedGrossW = 50.0;
 
 // docs/geometry.md, Baarda's data snooping: flag the largest |w| > 3, refit without it, repeat while
-// redundancy remains and enough distinct points stay. Returns the warnings it has to give, or a refusal
-// when a gross disagreement cannot be resolved.
+// \p budget allows (one sighting a pass, 20 % of them in all), redundancy would remain, and enough
+// distinct points stay. Returns the warnings it has to give, or a refusal when a gross disagreement
+// cannot be resolved.
 Result<std::vector<std::string>> snoop(const Problem& problem, const PreparedProblem& prepared,
-                                       std::vector<int>& kept, Fit& fit) {
+                                       std::vector<int>& kept, Fit& fit, int budget) {
   std::vector<std::string> warnings;
   const int params = parameter_count(problem.model);
   const int min_points = problem.model == Model::tilt ? 4 : 2;
@@ -166,10 +173,21 @@ Result<std::vector<std::string>> snoop(const Problem& problem, const PreparedPro
           sighting_name(problem, sighting), std::abs(worst.w), component, min_points));
       break;
     }
+    // The limits on what snooping may conclude: beyond them the global test judges the fit as it is.
+    const char* limit = 2 * (static_cast<int>(kept.size()) - 1) <= params
+                            ? "leaving it out would leave no redundancy"
+                        : budget == 0 ? "20 % of the sightings are flagged already"
+                                      : nullptr;
+    if (limit != nullptr) {
+      warnings.push_back(fmt::format("{} looks wrong (|w| {:.1f} > 3 on {}) but {}; kept",
+                                     sighting_name(problem, sighting), std::abs(worst.w), component, limit));
+      break;
+    }
     warnings.push_back(
         fmt::format("{} flagged as an outlier (|w| {:.1f} > 3 on {}) and left out of the solution",
                     sighting_name(problem, sighting), std::abs(worst.w), component));
     kept.erase(kept.begin() + worst.kept_index);
+    --budget;
     const int iterations = fit.iterations;
     fit = detail::fit_least_squares(problem.model, prepared.sightings, kept, fit.state);
     fit.iterations += iterations;
@@ -197,8 +215,9 @@ Fit fit_model(const Problem& problem, const PreparedProblem& prepared, std::span
 
 // The first fit leaves out sightings beyond the gross gate at the seed (a wrong mark can pull a plain fit
 // where it has no minimum); each comes back if its w-test at that fit passes, and is flagged otherwise.
+// The flags it gives count against \p budget; a screen that would flag more than that is not used.
 Fit first_fit(const Problem& problem, const PreparedProblem& prepared, const StateVector& seed,
-              std::vector<int>& kept, std::vector<std::string>& warnings) {
+              std::vector<int>& kept, std::vector<std::string>& warnings, int& budget) {
   const int min_points = problem.model == Model::tilt ? 4 : 2;
   std::vector<int> inside = detail::within_gross_gate(prepared, seed, problem.sigma_rad);
   // The screen needs a consensus that is itself checked: more observations inside than parameters.
@@ -212,17 +231,21 @@ Fit first_fit(const Problem& problem, const PreparedProblem& prepared, const Sta
   std::vector<int> screened;
   std::set_difference(kept.begin(), kept.end(), inside.begin(), inside.end(), std::back_inserter(screened));
   std::vector<int> readmitted;
+  std::vector<std::string> flags;
   for (const int i : screened) {
     const detail::OutsideTest test = detail::standardised_prediction_error(
         problem.model, prepared.sightings[static_cast<size_t>(i)], fit, problem.sigma_rad);
     if (std::abs(test.w) <= detail::kSnoopingThreshold) {
       readmitted.push_back(i);
     } else {
-      warnings.push_back(fmt::format(
+      flags.push_back(fmt::format(
           "{} flagged as an outlier (|w| {:.1f} > 3 on {}) and left out of the solution",
           sighting_name(problem, i), std::abs(test.w), test.component == 0 ? "azimuth" : "elevation"));
     }
   }
+  if (static_cast<int>(flags.size()) > budget) return fit_model(problem, prepared, kept, seed);
+  budget -= static_cast<int>(flags.size());
+  warnings.insert(warnings.end(), flags.begin(), flags.end());
   kept = inside;
   if (!readmitted.empty()) {
     kept.insert(kept.end(), readmitted.begin(), readmitted.end());
@@ -240,7 +263,8 @@ Result<Solution> solve_least_squares(const Problem& problem, const PreparedProbl
   std::vector<int> kept(prepared.sightings.size());
   std::iota(kept.begin(), kept.end(), 0);
   std::vector<std::string> snooping_warnings;
-  Fit fit = first_fit(problem, prepared, seed.value(), kept, snooping_warnings);
+  int budget = detail::max_flagged(static_cast<int>(kept.size()));
+  Fit fit = first_fit(problem, prepared, seed.value(), kept, snooping_warnings, budget);
   const auto check = [&]() -> Result<Determinacy> {
     Determinacy d =
         detail::analyse_normal(fit.normal, problem.sigma_rad, max_horizontal_range_m(prepared, fit.state));
@@ -254,13 +278,85 @@ Result<Solution> solve_least_squares(const Problem& problem, const PreparedProbl
     return d;
   };
   if (Result<Determinacy> first = check(); !first) return first.error();
-  Result<std::vector<std::string>> more = snoop(problem, prepared, kept, fit);
+  Result<std::vector<std::string>> more = snoop(problem, prepared, kept, fit, budget);
   if (!more) return more.error();
   snooping_warnings.insert(snooping_warnings.end(), more.value().begin(), more.value().end());
   Result<Determinacy> determinacy = check();
   if (!determinacy) return determinacy.error();
-  return make_solution(problem, prepared, fit.state, determinacy.value(), kept, Method::least_squares,
-                       fit.iterations, std::move(snooping_warnings));
+  Solution solution = make_solution(problem, prepared, fit.state, determinacy.value(), kept,
+                                    Method::least_squares, fit.iterations, std::move(snooping_warnings));
+  if (solution.global_test.passed()) return solution;
+  // What the snooping was allowed to leave out still leaves a fit the noise cannot explain: the model
+  // is wrong (or σ is), not some sightings. The flags already made stay (each passed its own test).
+  solution.model_misfit = true;
+  solution.warnings.insert(solution.warnings.begin(),
+                           detail::misfit_warning(problem.model, prepared, solution.residuals,
+                                                  solution.global_test, problem.sigma_rad));
+  return solution;
+}
+
+Result<Solution> solve_model(const Problem& problem, const PreparedProblem& prepared) {
+  if (problem.model == Model::level && prepared.sightings.size() == 2) {
+    return solve_closed_form(problem, prepared);
+  }
+  return solve_least_squares(problem, prepared);
+}
+
+Problem with_model(const Problem& problem, Model model) {
+  Problem out = problem;
+  out.model = model;
+  return out;
+}
+
+// docs/solve.md, "Choosing the model": both models are solved; over the sightings the tilt solution
+// keeps, the level fit's χ² is compared with the tilt fit's by the F-test of the three extra
+// parameters, F = ((χ²_level − χ²_tilt) / 3) / (χ²_tilt / r_tilt), against its 95 % quantile. Tilt is
+// taken only when it lowers the misfit by more than three parameters explain by chance.
+Result<Solution> solve_automatic(const Problem& problem, const PreparedProblem& prepared) {
+  const Problem level = with_model(problem, Model::level);
+  const auto finish = [&](Result<Solution> r, std::string why) -> Result<Solution> {
+    if (!r) return r;
+    Solution solution = std::move(r).value();
+    solution.model_requested = Model::automatic;
+    solution.model_choice = std::move(why);
+    return solution;
+  };
+  const int points = static_cast<int>(prepared.points.size());
+  if (points < 4) {
+    return finish(
+        solve_model(level, prepared),
+        fmt::format("level: the tilt model needs 4 distinct sighted points, {} were sighted", points));
+  }
+  Result<Solution> tilted = solve_model(with_model(problem, Model::tilt), prepared);
+  Result<Solution> flat = solve_model(level, prepared);
+  if (!tilted)
+    return finish(std::move(flat), "level: the tilt model cannot be solved: " + tilted.error().reason);
+  if (!flat)
+    return finish(std::move(tilted), "tilt: the level model cannot be solved: " + flat.error().reason);
+  const GlobalTest& t = tilted.value().global_test;
+  if (t.redundancy == 0) {
+    return finish(std::move(flat), "level: the tilt model leaves no redundancy to test it with");
+  }
+  std::vector<int> kept;
+  for (std::size_t i = 0; i < tilted.value().residuals.size(); ++i) {
+    if (!tilted.value().residuals[i].outlier) kept.push_back(static_cast<int>(i));
+  }
+  const Fit level_fit = detail::fit_least_squares(Model::level, prepared.sightings, kept,
+                                                  to_state(tilted.value().station, Model::level));
+  const double chi2_level = level_fit.cost / (problem.sigma_rad * problem.sigma_rad);
+  const int extra = kTiltParams - kLevelParams;
+  const double critical = detail::f_quantile(detail::kTestLevel, extra, t.redundancy);
+  const double f = t.chi2 > 0.0          ? ((chi2_level - t.chi2) / extra) / (t.chi2 / t.redundancy)
+                   : chi2_level > t.chi2 ? std::numeric_limits<double>::infinity()
+                                         : 0.0;
+  const std::string test =
+      fmt::format("F = {:.3g} {} {:.2f}, the 95 % limit of F({}, {}); χ² level {:.1f}, tilt {:.1f}", f,
+                  f > critical ? ">" : "≤", critical, extra, t.redundancy, chi2_level, t.chi2);
+  if (level_fit.converged && !(f > critical)) {
+    return finish(std::move(flat),
+                  "level: tilting the turntable does not explain the sightings better (" + test + ")");
+  }
+  return finish(std::move(tilted), "tilt: the sightings show the turntable is not level (" + test + ")");
 }
 
 }  // namespace
@@ -268,10 +364,8 @@ Result<Solution> solve_least_squares(const Problem& problem, const PreparedProbl
 Result<Solution> solve(const Problem& problem) {
   Result<PreparedProblem> prepared = detail::prepare(problem);
   if (!prepared) return prepared.error();
-  if (problem.model == Model::level && prepared.value().sightings.size() == 2) {
-    return solve_closed_form(problem, prepared.value());
-  }
-  return solve_least_squares(problem, prepared.value());
+  if (problem.model == Model::automatic) return solve_automatic(problem, prepared.value());
+  return solve_model(problem, prepared.value());
 }
 
 }  // namespace fieldtrack::calib

@@ -132,7 +132,7 @@ Result<PreparedProblem> prepare(const Problem& problem) {
     return bad_input(fmt::format("sigma_arcsec: must be finite and > 0, got {:g}",
                                  transforms::rad_to_arcsec(problem.sigma_rad)));
   }
-  if (problem.model != Model::level && problem.model != Model::tilt) {
+  if (problem.model != Model::level && problem.model != Model::tilt && problem.model != Model::automatic) {
     return bad_input(fmt::format("model: unknown model {}", static_cast<int>(problem.model)));
   }
   std::unordered_map<std::string_view, int> index_of_id;

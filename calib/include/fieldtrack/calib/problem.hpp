@@ -24,8 +24,9 @@ struct Sighting {
 };
 
 enum class Model {
-  level,  ///< X, Y, Z, heading
-  tilt,   ///< level plus tilt_x, tilt_y, elevation index; needs >= 4 distinct sighted points
+  level,      ///< X, Y, Z, heading
+  tilt,       ///< level plus tilt_x, tilt_y, elevation index; needs >= 4 distinct sighted points
+  automatic,  ///< a Problem's choice only: level, or tilt where the data support it (an F-test)
 };
 
 struct Problem {
@@ -57,8 +58,30 @@ struct Residual {
   bool outlier = false;     // flagged by data snooping and left out of the reported fit
 };
 
+/// \brief The global model test of a fit: is the scatter of the kept sightings' residuals what their
+/// a-priori σ says? χ² = Σ (r/σ)² over the kept components follows χ²(redundancy) when the model
+/// fits and σ is right; the test fails at the 5 % level.
+struct GlobalTest {
+  int redundancy = 0;            ///< kept components − parameters; 0: nothing can be tested
+  double chi2 = 0.0;             ///< Σ (r/σ)² over the kept components
+  double variance_factor = 0.0;  ///< σ̂₀² = χ² / redundancy, about 1 when all is well
+  double critical = 0.0;         ///< the 95 % quantile of χ²(redundancy)
+
+  bool tested() const { return redundancy > 0; }
+  bool passed() const { return redundancy == 0 || chi2 <= critical; }
+};
+
 struct Solution {
-  Model model = Model::level;
+  Model model = Model::level;            ///< the model solved (never Model::automatic)
+  Model model_requested = Model::level;  ///< the Problem's
+  std::string model_choice;              ///< with Model::automatic: the model taken and why
+  double sigma_rad = 0.0;                ///< the a-priori σ of one reading that the tests assume
+  GlobalTest global_test;                ///< at the reported fit
+  /// The global test fails even with every blunder the redundancy allows left out: the model does
+  /// not fit the data (a station that is not level solved as level, a wrong σ, a wrong mark
+  /// coordinate). The first warning names the likely cause. A misfit solution is shown, never offered
+  /// as good.
+  bool model_misfit = false;
   transforms::StationPose station;
   Eigen::MatrixXd covariance;  // kLevelParams or kTiltParams square, order of Param
   StationSigma sigma;

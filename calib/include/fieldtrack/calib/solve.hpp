@@ -8,13 +8,18 @@
 
 namespace fieldtrack::calib {
 
-/// \brief Solves a calibration problem (docs/geometry.md, "Calibration: what is measured and solved").
+/// \brief Solves a calibration problem (docs/geometry.md, "Calibration: what is measured and solved";
+/// docs/solve.md, "The global test" and "Choosing the model").
 ///
 /// Exactly two sightings with Model::level: the closed form (Method::closed_form); otherwise least
 /// squares seeded by the closed form of the best-conditioned pair, with Baarda data snooping
-/// (|w| > 3 flags the worst sighting, which is left out and the fit repeated while redundancy remains
-/// and at least 2 (tilt: 4) distinct points stay). Covariance is sigma_rad²·(JᵀJ)⁻¹ at the reported
-/// solution; Residual::normalized is max(|azimuth|, |elevation|)/sigma_rad (plain, not standardised).
+/// (|w| > 3 flags the worst sighting, which is left out and the fit repeated, one a pass, at most 20 %
+/// of the sightings in all, never down to no redundancy, and while at least 2 (tilt: 4) distinct
+/// points stay). Then the global test: χ² of the kept residuals against its 95 % quantile. A fit that
+/// still fails it is a model misfit (Solution::model_misfit), the likely cause in its first warning.
+/// Model::automatic solves both models and keeps tilt where an F-test says the data support it
+/// (Solution::model_choice says why). Covariance is sigma_rad²·(JᵀJ)⁻¹ at the reported solution;
+/// Residual::normalized is max(|azimuth|, |elevation|)/sigma_rad (plain, not standardised).
 ///
 /// \return ErrorCode::bad_input for malformed input (the reason starts with the field, e.g.
 ///         `sightings[3]: unknown point "P9"`); ErrorCode::degenerate when the geometry cannot
