@@ -657,6 +657,50 @@ TEST(CalibrationSession, CommitNeedsAFreshSolveAndSurvivesAFailedInstall) {
   EXPECT_TRUE(session.status().sightings.empty());
 }
 
+// A station 0.05°/−0.03° off level with a 0.02° index error, solved as level: the global test calls it a
+// misfit, and commit refuses to install it unless forced; with the auto model the same sightings solve as
+// tilt and commit.
+TEST(CalibrationSession, AMisfitSolutionIsCommittedOnlyWhenForced) {
+  transforms::StationPose truth = runway_station();
+  truth.tilt_x_rad = transforms::deg_to_rad(0.05);
+  truth.tilt_y_rad = transforms::deg_to_rad(-0.03);
+  truth.elevation_index_rad = transforms::deg_to_rad(0.02);
+  const auto no_install = [](const CommitCandidate&) { return std::optional<std::string>{}; };
+  // Marks on both sides of the centerline and at several heights: tilt is only separable from height
+  // and heading with such a spread.
+  const std::vector<calib::ControlPoint> marks = {
+      {"P1", {0, -150, 0}},   {"P2", {0, -40, 0}},   {"P3", {0, 60, 0}},     {"P4", {0, 400, 0}},
+      {"P5", {22, -80, 0.2}}, {"P6", {22, 20, 0.1}}, {"P7", {22, 150, 0.3}}, {"P8", {-30, 250, 0.4}}};
+  for (const calib::Model model : {calib::Model::level, calib::Model::automatic}) {
+    SessionConfig config;
+    config.model = model;
+    CalibrationSession session{config};
+    ASSERT_TRUE(session.start(marks));
+    SampleStream stream(200.0, 71);
+    AzEl pointing{0.0, 0.0};
+    for (const std::string id : {"P1", "P2", "P3", "P4", "P5", "P6", "P7", "P8"})
+      pointing = recorded(sight_point(session, stream, truth, marks, id, pointing)).averaged.angles;
+    const auto solved = session.solve();
+    ASSERT_TRUE(solved) << solved.error().reason;
+    if (model == calib::Model::automatic) {
+      EXPECT_EQ(solved.value().model, calib::Model::tilt) << solved.value().model_choice;
+      EXPECT_FALSE(solved.value().model_misfit);
+      EXPECT_TRUE(session.commit(stream.time(), no_install));
+      continue;
+    }
+    ASSERT_TRUE(solved.value().model_misfit) << solved.value().global_test.chi2;
+    const auto refused = session.commit(stream.time(), no_install);
+    ASSERT_FALSE(refused);
+    EXPECT_EQ(refused.error().code, SessionErrorCode::wrong_state);
+    EXPECT_EQ(refused.error().reason.rfind("commit: refused: the solution is a model misfit", 0), 0u)
+        << refused.error().reason;
+    EXPECT_EQ(session.state(), SessionState::solved) << "the sightings are kept";
+    const auto forced = session.commit(stream.time(), no_install, true);
+    ASSERT_TRUE(forced) << forced.error().reason;
+    EXPECT_TRUE(forced.value().solution.model_misfit);
+  }
+}
+
 TEST(CalibrationSession, AbortEndsTheSessionAndTheSight) {
   SampleStream stream(1000.0, 71);
   CalibrationSession session = make(Setup::with_sightings, stream);

@@ -138,7 +138,7 @@ TEST(Config, ErrorsNameTheKeyAndTheValue) {
       {R"({"device": {"serial": {"device_path": "/dev/x"}}, "control": {"allowed_groups": ["no-such-group-ft"]}})",
        "config: control.allowed_groups[0]: no such group \"no-such-group-ft\""},
       {R"({"device": {"serial": {"device_path": "/dev/x"}}, "calibration": {"model": "wobbly"}})",
-       "config: calibration.model: expected one of \"level\", \"tilt\", got \"wobbly\""},
+       "config: calibration.model: expected one of \"level\", \"tilt\", \"auto\", got \"wobbly\""},
       {R"({"device": {"serial": {"device_path": "/dev/x"}}, "calibration": {"sight_timeout_s": 1}})",
        "config: calibration.sight_timeout_s: must exceed stationary_time_ms"},
       // The reader and validate() once disagreed on these two; validate() is now the only word.

@@ -64,7 +64,7 @@ TEST(ParseProblem, ErrorsNameTheField) {
       {R"({"control_points": [], "sightings": [], "sigma_arcsec": -2})",
        "sigma_arcsec: expected a positive number"},
       {R"({"control_points": [], "sightings": [], "model": "Level"})",
-       "model: expected \"level\" or \"tilt\""},
+       "model: expected \"level\", \"tilt\" or \"auto\""},
       {R"({"control_points": [], "sightings": [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]})",
        "problem: nested deeper than 64 levels"},
   };
@@ -211,6 +211,33 @@ TEST(SolutionToJson, FieldsAndUnits) {
   const auto level = nlohmann::json::parse(solution_to_json(s));
   EXPECT_FALSE(level.contains("tilt_x_deg"));
   EXPECT_FALSE(level["sigma"].contains("tilt_x_deg"));
+}
+
+TEST(SolutionToJson, TheGlobalTestAndTheModelChoiceAreReported) {
+  calib::Solution s;
+  s.sigma_rad = 20 * kPi / 180 / 3600;
+  s.global_test = {8, 107.4, 13.425, 15.507};
+  s.model_misfit = true;
+  const auto misfit = nlohmann::json::parse(solution_to_json(s));
+  EXPECT_EQ(misfit["status"], "model_misfit");
+  EXPECT_EQ(misfit["global_test"], "fail");
+  EXPECT_NEAR(misfit["sigma_arcsec"].get<double>(), 20.0, 1e-12);
+  EXPECT_DOUBLE_EQ(misfit["variance_factor"].get<double>(), 13.425);
+  EXPECT_DOUBLE_EQ(misfit["chi2"].get<double>(), 107.4);
+  EXPECT_DOUBLE_EQ(misfit["chi2_limit"].get<double>(), 15.507);
+  EXPECT_EQ(misfit["redundancy"], 8);
+  EXPECT_FALSE(misfit.contains("model_choice")) << "only for model auto";
+
+  s.global_test = {8, 6.0, 0.75, 15.507};
+  s.model_misfit = false;
+  s.model_requested = calib::Model::automatic;
+  s.model_choice = "level: tilting the turntable does not explain the sightings better (…)";
+  const auto good = nlohmann::json::parse(solution_to_json(s));
+  EXPECT_EQ(good["status"], "ok");
+  EXPECT_EQ(good["global_test"], "pass");
+  EXPECT_EQ(good["model_choice"], s.model_choice);
+  s.global_test = {};
+  EXPECT_EQ(nlohmann::json::parse(solution_to_json(s))["global_test"], "none") << "no redundancy";
 }
 
 }  // namespace

@@ -32,6 +32,7 @@ struct StepOptions {
   std::string point;  // POINT of sight and check
   std::string id;     // ID of rollback
   std::string note;
+  bool force = false;  // commit a model-misfit solution anyway
   std::string svg;
   std::optional<double> seconds;
 };
@@ -105,6 +106,7 @@ int commit_like(const StepOptions& o, std::string_view cmd) {
   Json request = Json::object();
   if (!o.note.empty()) request["note"] = o.note;
   if (!o.id.empty()) request["id"] = o.id;
+  if (o.force) request["force"] = true;
   return guarded([&] {
     auto client = connect(o);
     const auto reply = client.call(cmd, request);
@@ -247,6 +249,8 @@ void add_calib(program_options::CommandLine& line, VerbRunners& runners) {
            calib_commit, [](CLI::App& step, StepOptions& o) {
              step.add_option("--note", o.note, "kept with the calibration (e.g. \"runway 27 morning\")")
                  ->type_name("TEXT");
+             step.add_flag("--force", o.force,
+                           "install a solution the global test calls a model misfit (refused otherwise)");
            });
   add_step(line, calib, runners, "abort", "end the session, keep the live calibration",
            "Ends the calibration session (cancelling a sight in progress) and keeps the live\n"

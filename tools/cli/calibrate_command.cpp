@@ -72,7 +72,7 @@ class GuidedCalibration {
   std::optional<Choice> interpret(const std::string& answer) const;
   std::optional<int> sight(const std::string& point);
   std::optional<int> solve_and_confirm();
-  int commit();
+  int commit(bool force);
   int quit();
   void show_next() const;
   std::string next_point() const;
@@ -230,20 +230,30 @@ std::optional<int> GuidedCalibration::solve_and_confirm() {
   if (member(advice_, "meets_requirement") != Json(true)) {
     std::cout << "The requirement is NOT met: sight more points unless you accept this.\n";
   }
-  if (yes_) return commit();
-  std::cout << "\nCommit this calibration? It becomes the live one. [y/N] ";
+  // A misfit is never committed unasked, not even with --yes: the operator must type "force".
+  const bool misfit = member(reply.result, "status") == Json("model_misfit");
+  if (misfit) {
+    std::cout << "\nThe sightings do not fit the model: this solution is not supported by the data.\n"
+                 "The first warning above names the likely cause (for a turntable that is not level:\n"
+                 "set calibration.model to \"tilt\" or \"auto\" and calibrate again). Type force to\n"
+                 "commit it anyway; anything else keeps the session: sight more points, s, or q.\n> ";
+  } else {
+    if (yes_) return commit(false);
+    std::cout << "\nCommit this calibration? It becomes the live one. [y/N] ";
+  }
   std::cout.flush();
   std::string answer;
   if (!std::getline(std::cin, answer)) answer.clear();
   if (!terminal_) std::cout << '\n';
   answer = trim(answer);
-  if (answer == "y" || answer == "Y" || answer == "yes") return commit();
+  if (misfit && answer == "force") return commit(true);
+  if (!misfit && (answer == "y" || answer == "Y" || answer == "yes")) return commit(false);
   std::cout << "Not committed. Sight more points, s to solve again, or q to abort.\n";
   return std::nullopt;
 }
 
-int GuidedCalibration::commit() {
-  const auto reply = client_.call("calib.commit");
+int GuidedCalibration::commit(bool force) {
+  const auto reply = client_.call("calib.commit", force ? Json{{"force", true}} : Json::object());
   if (!reply.ok) return fail_reply(reply);
   std::cout << '\n' << heading("Committed.") << '\n' << format_committed(reply.result);
   return kExitOk;

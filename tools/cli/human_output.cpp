@@ -255,8 +255,20 @@ std::string format_solution(const Json& solution) {
   }
   const auto& residuals = at(solution, "residuals");
   out << "method        " << text(at(solution, "method")) << ", rms " << fixed(at(solution, "rms_arcsec"), 1)
-      << "″ over " << (residuals.is_array() ? residuals.size() : 0) << " sightings\n\n";
-  out << "  #  point           azimuth″  elevation″  normalized\n";
+      << "″ over " << (residuals.is_array() ? residuals.size() : 0) << " sightings\n";
+  if (at(solution, "model_choice").is_string())
+    out << "model         " << text(at(solution, "model_choice")) << '\n';
+  if (at(solution, "global_test").is_string() && text(at(solution, "global_test")) != "none") {
+    const bool pass = text(at(solution, "global_test")) == "pass";
+    out << fmt::format("global test   {}: variance factor {} (χ² {} {} {}, {} degrees of freedom)\n",
+                       pass ? "pass" : "FAIL", fixed(at(solution, "variance_factor"), 2),
+                       fixed(at(solution, "chi2"), 1), pass ? "≤" : ">", fixed(at(solution, "chi2_limit"), 1),
+                       at(solution, "redundancy").dump());
+  }
+  if (text(at(solution, "status"), "ok") == "model_misfit")
+    out << "MODEL MISFIT  the data do not support this solution (see the first warning); calib commit "
+           "refuses it without --force\n";
+  out << "\n  #  point           azimuth″  elevation″  normalized\n";
   if (residuals.is_array()) {
     int index = 1;
     for (const auto& r : residuals) {

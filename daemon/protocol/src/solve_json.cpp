@@ -134,7 +134,8 @@ calib::Model read_model(const Json& value) {
   const std::string name = json::expect_string(value, "model");
   if (name == "level") return calib::Model::level;
   if (name == "tilt") return calib::Model::tilt;
-  throw json::FieldError("model: expected \"level\" or \"tilt\", got \"" + name + "\"");
+  if (name == "auto") return calib::Model::automatic;
+  throw json::FieldError("model: expected \"level\", \"tilt\" or \"auto\", got \"" + name + "\"");
 }
 
 calib::Error bad_input(const json::FieldError& e) {
@@ -205,7 +206,9 @@ nlohmann::ordered_json problem_json(const calib::Problem& problem) {
   }
   out["sightings"] = std::move(sightings);
   out["sigma_arcsec"] = rad_to_arcsec(problem.sigma_rad);
-  out["model"] = problem.model == calib::Model::tilt ? "tilt" : "level";
+  out["model"] = problem.model == calib::Model::tilt        ? "tilt"
+                 : problem.model == calib::Model::automatic ? "auto"
+                                                            : "level";
   return out;
 }
 
@@ -230,7 +233,16 @@ nlohmann::ordered_json solution_json(const calib::Solution& solution) {
   }
   out["model"] = tilt ? "tilt" : "level";
   out["method"] = solution.method == calib::Method::closed_form ? "closed_form" : "least_squares";
+  if (solution.model_requested == calib::Model::automatic) out["model_choice"] = solution.model_choice;
+  out["status"] = solution.model_misfit ? "model_misfit" : "ok";
   out["rms_arcsec"] = rad_to_arcsec(solution.rms_rad);
+  const calib::GlobalTest& test = solution.global_test;
+  out["sigma_arcsec"] = rad_to_arcsec(solution.sigma_rad);
+  out["global_test"] = !test.tested() ? "none" : test.passed() ? "pass" : "fail";
+  out["variance_factor"] = test.variance_factor;
+  out["chi2"] = test.chi2;
+  out["chi2_limit"] = test.critical;
+  out["redundancy"] = test.redundancy;
   auto residuals = nlohmann::ordered_json::array();
   for (const auto& r : solution.residuals) {
     residuals.push_back(nlohmann::ordered_json{{"point", r.point_id},

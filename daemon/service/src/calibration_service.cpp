@@ -59,6 +59,11 @@ std::string optional_string(const Json& args, std::string_view key) {
   return json::expect_string(*value, json::join("args", key));
 }
 
+bool optional_bool(const Json& args, std::string_view key) {
+  const Json* value = json::optional(args, key);
+  return value != nullptr && json::expect_bool(*value, json::join("args", key));
+}
+
 Json commit_json(const StoredCalibration& stored) {
   Json out = station_summary_json(stored.record.solution);
   out["id"] = stored.record.id;
@@ -187,8 +192,9 @@ void CalibrationService::solve(const std::shared_ptr<ControlReply>& reply) {
 }
 
 void CalibrationService::commit(const Json& args, const std::shared_ptr<ControlReply>& reply) {
-  json::reject_unknown(args, "args", {"note"});
+  json::reject_unknown(args, "args", {"note", "force"});
   const std::string note = optional_string(args, "note");
+  const bool force = optional_bool(args, "force");
   std::optional<StoredCalibration> stored;
   const auto install = [&](const CommitCandidate& candidate) -> std::optional<std::string> {
     CalibrationRecord record;
@@ -201,7 +207,7 @@ void CalibrationService::commit(const Json& args, const std::shared_ptr<ControlR
     stored = std::move(committed).value();
     return std::nullopt;
   };
-  auto committed = session_.commit(drivers::host_now(), install);
+  auto committed = session_.commit(drivers::host_now(), install, force);
   if (!committed) return fail(reply, committed.error());
   make_live(std::move(*stored), "committed by " + who(*reply));
   reply->finish(commit_json(*live_));

@@ -407,7 +407,10 @@ Fields<SessionConfig> calibration_fields() {
        [](const Json& v, const std::string& p, S& c) { c.sigma_arcsec = json::expect_number(v, p); }},
       {"model",
        [](const Json& v, const std::string& p, S& c) {
-         c.model = one_of<calib::Model>(v, p, {{"level", calib::Model::level}, {"tilt", calib::Model::tilt}});
+         c.model = one_of<calib::Model>(v, p,
+                                        {{"level", calib::Model::level},
+                                         {"tilt", calib::Model::tilt},
+                                         {"auto", calib::Model::automatic}});
        }},
   };
 }

@@ -93,8 +93,9 @@ std::optional<std::string> SessionConfig::validate() const {
     return e;
   }
   if (auto e = check_range("sigma_arcsec", sigma_arcsec, 0.001, 3600.0)) return e;
-  if (model != calib::Model::level && model != calib::Model::tilt) {
-    return fmt::format("calibration.model: expected \"level\" or \"tilt\", got {}", static_cast<int>(model));
+  if (model != calib::Model::level && model != calib::Model::tilt && model != calib::Model::automatic) {
+    return fmt::format("calibration.model: expected \"level\", \"tilt\" or \"auto\", got {}",
+                       static_cast<int>(model));
   }
   return std::nullopt;
 }
@@ -325,7 +326,8 @@ SessionResult<calib::Solution> CalibrationSession::solve() {
   return std::move(solved).value();
 }
 
-SessionResult<CommitCandidate> CalibrationSession::commit(UnixTime now, const InstallCalibration& install) {
+SessionResult<CommitCandidate> CalibrationSession::commit(UnixTime now, const InstallCalibration& install,
+                                                          bool force) {
   if (auto e = impl_->busy("commit")) return *e;
   if (auto e = impl_->needs_session("commit")) return *e;
   if (impl_->state != SessionState::solved) {
@@ -333,6 +335,11 @@ SessionResult<CommitCandidate> CalibrationSession::commit(UnixTime now, const In
                  impl_->solution
                      ? "commit: wrong state: sightings were added since the last solve; solve again"
                      : "commit: wrong state: nothing solved yet; solve first");
+  }
+  if (impl_->solution->model_misfit && !force) {
+    return error(SessionErrorCode::wrong_state,
+                 "commit: refused: the solution is a model misfit (its first warning says why); solve "
+                 "again with the model it suggests, or re-sight, or commit with force to install it anyway");
   }
   CommitCandidate candidate{impl_->problem(), *impl_->solution, impl_->averaged, now};
   if (std::optional<std::string> failed = install(candidate)) {
