@@ -21,3 +21,4 @@ target_link_libraries(fieldtrack PRIVATE fieldtrack_cli_views)
 add_subdirectory(program_options)
 add_subdirectory(sim)
 add_subdirectory(demo)
+add_subdirectory(soak)  # outside CI: docs/soak.md
