@@ -90,6 +90,8 @@ CalibrationService::CalibrationService(const SessionConfig& config, const std::f
   }
 }
 
+// The commands without arguments refuse any (bad_args), as those with arguments refuse unknown ones:
+// a misspelt or imagined option (`calib.abort {"force": true}`) is reported, never silently ignored.
 void CalibrationService::register_commands(ControlCommandTable& table) {
   table.add("calib.start",
             [this](const Json& args, const std::shared_ptr<ControlReply>& r) { start(args, r); });
@@ -99,11 +101,20 @@ void CalibrationService::register_commands(ControlCommandTable& table) {
   table.add("calib.check", [this](const Json& args, const std::shared_ptr<ControlReply>& r) {
     sight(args, r, SightKind::check);
   });
-  table.add("calib.solve", [this](const Json&, const std::shared_ptr<ControlReply>& r) { solve(r); });
+  table.add("calib.solve", [this](const Json& args, const std::shared_ptr<ControlReply>& r) {
+    json::reject_unknown(args, "args", {});
+    solve(r);
+  });
   table.add("calib.commit",
             [this](const Json& args, const std::shared_ptr<ControlReply>& r) { commit(args, r); });
-  table.add("calib.abort", [this](const Json&, const std::shared_ptr<ControlReply>& r) { abort(r); });
-  table.add("calib.show", [this](const Json&, const std::shared_ptr<ControlReply>& r) { show(r); });
+  table.add("calib.abort", [this](const Json& args, const std::shared_ptr<ControlReply>& r) {
+    json::reject_unknown(args, "args", {});
+    abort(r);
+  });
+  table.add("calib.show", [this](const Json& args, const std::shared_ptr<ControlReply>& r) {
+    json::reject_unknown(args, "args", {});
+    show(r);
+  });
   table.add("calib.rollback",
             [this](const Json& args, const std::shared_ptr<ControlReply>& r) { rollback(args, r); });
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "fieldtrack/drivers/host_clock.hpp"
+#include "fieldtrack/protocol/json_fields.hpp"
 #include "fieldtrack/service/calibration_record.hpp"
 #include "fieldtrack/transforms/angles.hpp"
 
@@ -118,8 +119,11 @@ Daemon::Daemon(boost::asio::io_context& io, DaemonConfig config, std::filesystem
           [this](drivers::LinkState state, const std::string& reason) { on_link_state(state, reason); }),
       tick_timer_(io),
       watchdog_timer_(io) {
-  commands_.add("status",
-                [this](const Json&, const std::shared_ptr<ControlReply>& reply) { reply->finish(status()); });
+  // No arguments, so any is refused (bad_args), as the commands with arguments refuse unknown ones.
+  commands_.add("status", [this](const Json& args, const std::shared_ptr<ControlReply>& reply) {
+    json::reject_unknown(args, "args", {});
+    reply->finish(status());
+  });
   calibration_.register_commands(commands_);
 }
 
