@@ -129,6 +129,16 @@ TEST(ControlProtocol, EncodesRepliesAsSingleLines) {
   EXPECT_EQ(control::encode_error("x", ErrorCode::wrong_state, "no session\nstart one"),
             "{\"error\":{\"code\":\"wrong_state\",\"message\":\"no session start "
             "one\"},\"id\":\"x\",\"ok\":false}\n");
+  // What a request carried into a message (an unknown command's name, a key, the parser's "last
+  // read") reaches the CLI's terminal: no control character, C0, DEL or C1, gets there raw.
+  EXPECT_EQ(
+      control::encode_error(1, ErrorCode::unknown_command, "unknown command \"a\x1b[2Jb\x7f\xc2\x9b\tc\"\r"),
+      "{\"error\":{\"code\":\"unknown_command\",\"message\":\"unknown command "
+      "\\\"a<U+001B>[2Jb<U+007F><U+009B><U+0009>c\\\" \"},\"id\":1,\"ok\":false}\n");
+  // Other characters, as UTF-8, are left as they are: a degree sign is not a control.
+  EXPECT_EQ(control::encode_error(2, ErrorCode::bad_args, "args.z\xc2\xb0: unknown field"),
+            "{\"error\":{\"code\":\"bad_args\",\"message\":\"args.z\xc2\xb0: unknown field\"},\"id\":2,"
+            "\"ok\":false}\n");
   // Envelope members cannot be overridden by a handler's fields.
   EXPECT_EQ(control::encode_progress(3, Json{{"id", 9}, {"event", "x"}, {"ok", true}, {"left_s", 2.5}}),
             "{\"event\":\"progress\",\"id\":3,\"left_s\":2.5}\n");

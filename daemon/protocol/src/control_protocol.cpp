@@ -3,6 +3,8 @@
 #include "fieldtrack/protocol/control_protocol.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdio>
 
 #include "fieldtrack/protocol/json_fields.hpp"
 
@@ -19,10 +21,32 @@ constexpr std::array<std::string_view, kErrorCodeCount> kErrorNames = {
 // JSON encoder escapes it anyway) nor flood a terminal.
 constexpr std::size_t kMaxMessageBytes = 1000;
 
+// The CLI prints a message on a terminal, and a message may quote what a request carried (an
+// unknown command's name, an unknown key, the JSON parser's "last read"). JSON escaping protects the
+// framing only: decoded, an ESC or a C1 control would reach the terminal. So every control
+// character, C0, DEL and C1 (U+0080..U+009F, 0xC2 0x80..0x9F in UTF-8), is shown as <U+XXXX>, the
+// JSON parser's own notation; a newline or carriage return becomes a space.
 std::string one_line(std::string_view text) {
-  std::string out(text.substr(0, kMaxMessageBytes));
-  std::replace_if(
-      out.begin(), out.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  std::string out;
+  const auto shown = [&out](unsigned code) {
+    std::array<char, 12> buffer{};
+    std::snprintf(buffer.data(), buffer.size(), "<U+%04X>", code);
+    out += buffer.data();
+  };
+  for (std::size_t i = 0; i < text.size() && out.size() < kMaxMessageBytes; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const auto next = i + 1 < text.size() ? static_cast<unsigned char>(text[i + 1]) : 0u;
+    if (c == '\n' || c == '\r') {
+      out += ' ';
+    } else if (c < 0x20 || c == 0x7f) {
+      shown(c);
+    } else if (c == 0xc2 && next >= 0x80 && next <= 0x9f) {
+      shown(next);
+      ++i;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
   return out;
 }
 
