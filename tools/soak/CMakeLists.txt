@@ -4,7 +4,7 @@
 add_library(fieldtrack_soak_rig STATIC rig.cpp)
 target_include_directories(fieldtrack_soak_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fieldtrack_soak_rig PUBLIC fieldtrack::launch fieldtrack::drivers fieldtrack::protocol
-                                                 fieldtrack::program_options nlohmann_json::nlohmann_json
+                                                 fieldtrack::program_options nlohmann_json::nlohmann_json fmt::fmt
                                                  Threads::Threads)
 fieldtrack_target_defaults(fieldtrack_soak_rig)
 
@@ -17,3 +17,4 @@ function(fieldtrack_add_soak name)
 endfunction()
 
 fieldtrack_add_soak(fieldtrack-soak-unplug SOURCES unplug_soak.cpp)
+fieldtrack_add_soak(fieldtrack-soak-malformed SOURCES malformed_soak.cpp)
