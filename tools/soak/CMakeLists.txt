@@ -18,3 +18,4 @@ endfunction()
 
 fieldtrack_add_soak(fieldtrack-soak-unplug SOURCES unplug_soak.cpp)
 fieldtrack_add_soak(fieldtrack-soak-malformed SOURCES malformed_soak.cpp)
+fieldtrack_add_soak(fieldtrack-soak-sigkill SOURCES sigkill_soak.cpp LIBS fieldtrack::service)
