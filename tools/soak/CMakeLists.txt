@@ -19,3 +19,9 @@ endfunction()
 fieldtrack_add_soak(fieldtrack-soak-unplug SOURCES unplug_soak.cpp)
 fieldtrack_add_soak(fieldtrack-soak-malformed SOURCES malformed_soak.cpp)
 fieldtrack_add_soak(fieldtrack-soak-sigkill SOURCES sigkill_soak.cpp LIBS fieldtrack::service)
+# The store driven directly, for power_cut.py: only the store's code, no daemon, no simulator.
+add_executable(fieldtrack-soak-store store_tool.cpp)
+target_link_libraries(fieldtrack-soak-store PRIVATE fieldtrack::service fieldtrack::protocol fieldtrack::calib
+                                                    fieldtrack::program_options nlohmann_json::nlohmann_json)
+set_target_properties(fieldtrack-soak-store PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/soak)
+fieldtrack_target_defaults(fieldtrack-soak-store)
