@@ -2,11 +2,12 @@
 // socket, from a seeded generator of every kind docs/protocol.md §4 refuses: bytes that are not
 // JSON, cut-off requests, non-objects, invalid UTF-8, nesting too deep, ids, cmds and args of the
 // wrong type, unknown members and commands, arguments that do not fit, commands in the wrong state,
-// lines over the size limit, and single-byte mutations of a request. Every one must get exactly one
+// lines over the size limit, and one to three bytes of a request replaced. Every one must get exactly one
 // final reply with ok false, a known code (the one expected, where the kind fixes it), a one-line
 // message naming the problem and its id echoed when it had a readable one; the daemon's error
 // counters must add up to what was seen, it must still answer status and turn a POSE into a TRACK,
-// and RSS and descriptors are compared before and after. Exit status 0 when all holds, 1 when not.
+// and hold no more descriptors than after the warm-up (RSS is reported beside them). Exit status 0
+// when all holds, 1 when not.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -309,6 +310,11 @@ int run(const Options& o) {
   }
   client.reset();
   const auto after = fieldtrack::soak::read_proc(pid);
+  // Descriptors are counted, not sampled: more at the end than after the warm-up is a leak. (Fewer
+  // is fine: a connection just closed may still be open on the daemon's side at the first reading.)
+  if (before && after.fds > before->fds)
+    fail(fmt::format("fieldtrackd holds {} descriptors at the end, {} after the warm-up", after.fds,
+                     before->fds));
 
   // The daemon's own count of every error line, by code, against what came back (status's own
   // request is not an error; our connections are all closed but the rig's).

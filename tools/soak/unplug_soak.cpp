@@ -2,9 +2,9 @@
 // 200 Hz POSE stream, against the real fieldtrackd. Each cycle must see the daemon notice the loss
 // (device.connected false) and come back (connected, reconnects counted, samples fresh again); at
 // the end every POSE must have given exactly one TRACK with no gap in the daemon's numbering, the
-// daemon's counters must agree with what was sent and with the simulator's plug cycles, and RSS
-// and descriptors are compared with their values after the first cycles. Exit status 0 when all
-// holds, 1 when something did not (each failure is printed), 2 for a usage error.
+// daemon's counters must agree with what was sent and with the simulator's plug cycles, and its
+// descriptors must not outnumber those after the first cycles (RSS is reported beside them). Exit
+// status 0 when all holds, 1 when something did not (each failure is printed), 2 for a usage error.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -17,6 +17,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "fieldtrack/drivers/host_clock.hpp"
 #include "program_options.hpp"
@@ -150,6 +152,11 @@ int run(const Options& o) {
   sender.join();
   receiver.join();
   const auto after = fieldtrack::soak::read_proc(pid);
+  // Descriptors are counted, not sampled: more at the end than after the warm-up is a leak. (Fewer
+  // is fine: a connection just closed may still be open on the daemon's side at the first reading.)
+  if (before && after.fds > before->fds)
+    fail(fmt::format("fieldtrackd holds {} descriptors at the end, {} after the warm-up", after.fds,
+                     before->fds));
 
   const Json status = rig.status();
   const auto pose_accepted = status["pose"]["accepted"].get<std::uint64_t>();
