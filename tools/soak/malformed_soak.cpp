@@ -2,9 +2,11 @@
 // socket, from a seeded generator of every kind docs/protocol.md §4 refuses: bytes that are not
 // JSON, cut-off requests, non-objects, invalid UTF-8, nesting too deep, ids, cmds and args of the
 // wrong type, unknown members and commands, arguments that do not fit, commands in the wrong state,
-// lines over the size limit, and one to three bytes of a request replaced. Every one must get exactly one
-// final reply with ok false, a known code (the one expected, where the kind fixes it), a one-line
-// message naming the problem and its id echoed when it had a readable one; the daemon's error
+// lines over the size limit, and one to three bytes of a request replaced; besides, every 100
+// requests two clients that close at once (half a line; a request whose reply has nowhere to go),
+// and every 1000 a crowd of 20 clients at once, more than max_clients leaves room for. Every one
+// must get exactly one final reply with ok false, a known code (the one expected, where the kind fixes it), a
+// one-line message naming the problem and its id echoed when it had a readable one; the daemon's error
 // counters must add up to what was seen, it must still answer status and turn a POSE into a TRACK,
 // and hold no more descriptors than after the warm-up (RSS is reported beside them). Exit status 0
 // when all holds, 1 when not.
@@ -19,7 +21,16 @@
 #include <random>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -224,6 +235,20 @@ class Generator {
   std::mt19937_64 random_;
 };
 
+// A client that connects, writes \p bytes and closes at once, reading nothing: the daemon must free
+// its end whether the bytes were half a line or a whole request whose reply then has nowhere to go.
+void rude_client(const std::string& socket_path, std::string_view bytes) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw std::runtime_error("socket: " + std::string(std::strerror(errno)));
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  socket_path.copy(address.sun_path, sizeof(address.sun_path) - 1);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0) {
+    (void)::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL);
+  }
+  ::close(fd);
+}
+
 bool one_clear_line(const std::string& message) {
   if (message.empty() || message.size() > 1024) return false;
   return std::none_of(message.begin(), message.end(),
@@ -299,6 +324,42 @@ int run(const Options& o) {
       client = std::make_unique<fieldtrack::daemon::control::ControlClient>(rig.socket_path().string(), 10s);
       ++connections;
     }
+    if (i % 1000 == 0) {
+      // More clients than control.max_clients (16): those over the limit get one busy line and
+      // are closed, the others their status.
+      std::vector<std::unique_ptr<fieldtrack::daemon::control::ControlClient>> crowd;
+      int answered = 0, refused = 0;
+      for (int c = 0; c < 20; ++c) {
+        crowd.push_back(
+            std::make_unique<fieldtrack::daemon::control::ControlClient>(rig.socket_path().string(), 10s));
+        crowd.back()->send_line(R"({"id":1,"cmd":"status"})");
+      }
+      for (auto& member : crowd) {
+        const Json line = Json::parse(member->read_line(10s).value_or("{}"), nullptr, false);
+        if (line.is_object() && line.value("ok", false)) {
+          ++answered;
+        } else if (line.is_object() && line.contains("error") && line["error"].value("code", "") == "busy") {
+          ++refused;
+          ++seen["busy"];
+        } else {
+          fail(fmt::format("request {}: a crowd member got {}", i, line.dump()));
+        }
+      }
+      if (refused < 20 - 14 || answered < 1)
+        fail(
+            fmt::format("request {}: of 20 more clients {} answered, {} refused busy", i, answered, refused));
+      connections += crowd.size();
+      crowd.clear();
+      // Until the daemon has seen the crowd leave, a new client would be refused busy unseen.
+      const auto give_up = Clock::now() + 10s;
+      while (rig.status()["control"]["clients"].get<int>() > 2 && Clock::now() < give_up)
+        std::this_thread::sleep_for(1ms);
+    }
+    if (i % 100 == 0) {
+      rude_client(rig.socket_path().string(), R"({"id":1,"cmd":"sta)");
+      rude_client(rig.socket_path().string(), "{\"id\":1,\"cmd\":\"status\"}\n");
+      connections += 2;
+    }
     if (i == warm_up) before = fieldtrack::soak::read_proc(pid);
     if (i % 1000 == 0) {
       rig.status();
@@ -309,7 +370,12 @@ int run(const Options& o) {
     }
   }
   client.reset();
-  const auto after = fieldtrack::soak::read_proc(pid);
+  // The last clients' ends close as the daemon reads their EOF: give it a moment, not a verdict.
+  auto after = fieldtrack::soak::read_proc(pid);
+  for (const auto give_up = Clock::now() + 5s; before && after.fds > before->fds && Clock::now() < give_up;) {
+    std::this_thread::sleep_for(10ms);
+    after = fieldtrack::soak::read_proc(pid);
+  }
   // Descriptors are counted, not sampled: more at the end than after the warm-up is a leak. (Fewer
   // is fine: a connection just closed may still be open on the daemon's side at the first reading.)
   if (before && after.fds > before->fds)
