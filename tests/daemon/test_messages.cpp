@@ -132,8 +132,16 @@ TEST(DecodePose, DropsEveryKindOfBadDatagramWithItsReason) {
        DropReason::not_json, "not valid JSON"},
       {R"({"class":"POSE","target":"x","seq":1,"t_ns":1,"position_m":[0,0,0],})", DropReason::not_json,
        "not valid JSON"},
+      // Text that starts like a JSON scalar or array but is not JSON at all is not_json, not
+      // not_object: the reason is "valid JSON but not an object" only for valid JSON.
+      {R"("point": "P1", "seconds": 10})", DropReason::not_json, "not valid JSON"},
+      {R"("POSE" {"target":"x"})", DropReason::not_json, "not valid JSON"},
+      {"42 43", DropReason::not_json, "not valid JSON"},
+      {"[1,2", DropReason::not_json, "not valid JSON"},
+      {R"([{"class":"POSE"}, )", DropReason::not_json, "not valid JSON"},
       // not an object
       {"[1,2,3]", DropReason::not_object, "expected an object"},
+      {R"([{"class":"POSE"}, [], "x"])", DropReason::not_object, "expected an object, got array"},
       {"\"POSE\"", DropReason::not_object, "expected an object"},
       {"42", DropReason::not_object, "expected an object"},
       {"null", DropReason::not_object, "expected an object"},
@@ -193,6 +201,9 @@ TEST(DecodePose, DropsEveryKindOfBadDatagramWithItsReason) {
       {too_long.c_str(), DropReason::bad_value, "target: longer than 64 bytes"},
       {R"({"class":"POSE","target":"x","seq":-1,"t_ns":1,"position_m":[0,0,0]})", DropReason::bad_value,
        "seq: expected an unsigned 64-bit integer, got -1"},
+      // -0 is refused like any negative integer, and the message shows what was sent.
+      {R"({"class":"POSE","target":"x","seq":-0,"t_ns":1,"position_m":[0,0,0]})", DropReason::bad_value,
+       "seq: expected an unsigned 64-bit integer, got -0"},
       {R"({"class":"POSE","target":"x","seq":18446744073709551616,"t_ns":1,"position_m":[0,0,0]})",
        DropReason::wrong_type, "seq:"},
       {R"({"class":"POSE","target":"x","seq":1,"t_ns":9223372036854775808,"position_m":[0,0,0]})",

@@ -17,6 +17,13 @@ constexpr int kNone = -1;
 constexpr int kClass = -2;
 constexpr int kUnknown = -3;
 
+// The text of a JSON integer the parser read as signed. JSON allows no leading zeros or '+', so
+// the decimal form is what was sent, except for "-0": the parser hands non-negative integers to
+// number_unsigned, so a signed 0 can only have been written "-0".
+std::string integer_text(Json::number_integer_t v) {
+  return v == 0 ? std::string("-0") : std::to_string(v);
+}
+
 std::string_view kind_phrase(FieldKind kind) {
   switch (kind) {
     case FieldKind::string:
@@ -60,7 +67,7 @@ class Handler {
         return true;
       case FieldKind::uint64:
         return fail(DropReason::bad_value, path() + ": expected " + std::string(kind_phrase(spec->kind)) +
-                                               ", got " + std::to_string(v));
+                                               ", got " + integer_text(v));
       case FieldKind::number:
       case FieldKind::numbers:
         return store_number(static_cast<double>(v));
@@ -119,7 +126,12 @@ class Handler {
     return open_container("object");
   }
   bool start_array(std::size_t /*elements*/) {
-    if (depth_ == 0) return stop(DropReason::not_object, "expected an object, got array");
+    if (depth_ == 0) {  // skipped to its end, so that a syntax error inside or after it still wins
+      not_object_ = "expected an object, got array";
+      skip_base_ = 0;
+      depth_ = 1;
+      return true;
+    }
     if (depth_ == 1 && skip_base_ == kNone && member_ >= 0 &&
         specs_[static_cast<std::size_t>(member_)].kind == FieldKind::numbers) {
       depth_ = 2;
@@ -176,7 +188,6 @@ class Handler {
 
   // --- result -----------------------------------------------------------------------------------
   std::optional<WireError> result(bool parsed) const {
-    if (stopped_) return stop_error_;
     if (!parsed || syntax_failed_) {
       if (overflow_) return WireError{DropReason::non_finite, overflow_path_ + ": number out of range"};
       std::string why = syntax_message_;
@@ -184,6 +195,7 @@ class Handler {
         why.erase(0, end + 2);
       return WireError{DropReason::not_json, "not valid JSON: " + why};
     }
+    if (!not_object_.empty()) return WireError{DropReason::not_object, not_object_};
     if (!class_seen_) return WireError{DropReason::missing_field, "class: missing"};
     if (class_error_) return class_error_;
     if (field_error_) return field_error_;
@@ -197,7 +209,12 @@ class Handler {
  private:
   // A scalar value lands on a member (depth 1) or an array element (depth 2), unless skipped.
   bool scalar_target() const { return depth_ >= 1; }
-  bool top_level_scalar() { return stop(DropReason::not_object, "expected an object"); }
+  // Parsing goes on after a top-level scalar: `"point": 1}` is not JSON at all, and the parser's
+  // syntax error (not_json) must win over not_object, which is for valid JSON only.
+  bool top_level_scalar() {
+    not_object_ = "expected an object";
+    return true;
+  }
 
   const FieldSpec* target_spec() const {
     if (skip_base_ != kNone || member_ < 0) return nullptr;
@@ -290,12 +307,6 @@ class Handler {
     return true;
   }
 
-  bool stop(DropReason reason, std::string detail) {
-    stopped_ = true;
-    stop_error_ = WireError{reason, std::move(detail)};
-    return false;
-  }
-
   std::string_view expected_class_;
   std::span<const FieldSpec> specs_;
   std::span<FieldValue> values_;
@@ -306,8 +317,7 @@ class Handler {
   std::size_t array_count_ = 0;
   bool class_seen_ = false;
 
-  bool stopped_ = false;
-  WireError stop_error_{DropReason::not_json, {}};
+  std::string not_object_;  // why the document, valid JSON, is no object; empty while it may be one
   bool syntax_failed_ = false;
   bool overflow_ = false;
   std::string overflow_path_;
