@@ -398,6 +398,15 @@ TEST(CalibrationStore, DamagedNewestFileFallsBackToTheOlderRecord) {
          write_text(f, doc.dump(2));
        },
        "record.solution.covariance[1][2]: expected a number, got string"},
+      {"valid JSON and checksum, 10 residuals for 3 sightings",
+       [](const fs::path& f) {
+         auto doc = nlohmann::json::parse(read_text(f));
+         auto& residuals = doc["record"]["solution"]["residuals"];
+         while (residuals.size() < 10) residuals.push_back(residuals[0]);
+         recompute_checksum(doc);
+         write_text(f, doc.dump(2));
+       },
+       "record.solution.residuals: 10 residuals for 3 sightings (one per sighting)"},
       {"empty file", [](const fs::path& f) { write_text(f, ""); }, "empty file"},
       {"garbage bytes", [](const fs::path& f) { write_text(f, std::string("\0\x01\xff garbage", 11)); },
        "file: not valid JSON"},
@@ -445,6 +454,74 @@ TEST(CalibrationStore, DamagedNewestFileFallsBackToTheOlderRecord) {
     const auto next = store.commit(make_record(3));  // the store goes on past the damaged file
     ASSERT_TRUE(next) << next.error().reason;
     EXPECT_EQ(next.value().seq, 3u);
+  }
+}
+
+// A CRC proves the bytes are those written, not that what was written is whole: each row is a
+// record a faulty writer could have produced, with the rule its decoding must name.
+TEST(CalibrationRecordCodec, RefusesARecordThatContradictsItself) {
+  struct Case {
+    const char* what;
+    int k;  // make_record(k): 1 is a tilt record, 2 a level one
+    std::function<void(CalibrationRecord&)> damage;
+    const char* reason;
+  };
+  const Case cases[] = {
+      {"more residuals than sightings", 1,
+       [](CalibrationRecord& r) {
+         while (r.solution.residuals.size() < 10) r.solution.residuals.push_back(r.solution.residuals[0]);
+       },
+       "record.solution.residuals: 10 residuals for 3 sightings (one per sighting)"},
+      {"fewer residuals than sightings", 1, [](CalibrationRecord& r) { r.solution.residuals.pop_back(); },
+       "record.solution.residuals: 2 residuals for 3 sightings (one per sighting)"},
+      {"residuals out of the sightings' order", 1,
+       [](CalibrationRecord& r) { std::swap(r.solution.residuals[0], r.solution.residuals[1]); },
+       R"(record.solution.residuals[0].point: "P2" is not the point of sightings[0] ("P1"))"},
+      {"a sighting of a point the record does not have", 1,
+       [](CalibrationRecord& r) {
+         r.problem.sightings[2].point_id = "P9";
+         r.solution.residuals[2].point_id = "P9";
+       },
+       R"(record.problem.sightings[2].point: "P9" is none of the record's control points)"},
+      {"two control points with one id", 1,
+       [](CalibrationRecord& r) { r.problem.control_points[2].id = "P1"; },
+       R"(record.problem.control_points[2]: duplicate id "P1" (first at control_points[0]))"},
+      {"a control point without an id", 1, [](CalibrationRecord& r) { r.problem.control_points[1].id = ""; },
+       "record.problem.control_points[1].id: must not be empty"},
+      {"sigma zero", 1, [](CalibrationRecord& r) { r.problem.sigma_rad = 0.0; },
+       "record.problem.sigma_rad: must be > 0, got 0.0"},
+      {"sigma negative", 1, [](CalibrationRecord& r) { r.problem.sigma_rad = -1e-4; },
+       "record.problem.sigma_rad: must be > 0, got -0.0001"},
+      {"a negative station sigma", 1, [](CalibrationRecord& r) { r.solution.sigma.y_m = -0.5; },
+       "record.solution.sigma.y_m: must be >= 0, got -0.5"},
+      {"a negative variance", 1, [](CalibrationRecord& r) { r.solution.covariance(2, 2) = -1.0; },
+       "record.solution.covariance[2][2]: must be >= 0, got -1.0"},
+      {"a negative rms", 1, [](CalibrationRecord& r) { r.solution.rms_rad = -1e-6; },
+       "record.solution.rms_rad: must be >= 0, got -1e-06"},
+      {"a negative normalized residual", 1,
+       [](CalibrationRecord& r) { r.solution.residuals[1].normalized = -2.0; },
+       "record.solution.residuals[1].normalized: must be >= 0, got -2.0"},
+      {"solution of another model than the problem", 1,
+       [](CalibrationRecord& r) { r.problem.model = calib::Model::level; },
+       R"(record.solution.model: "tilt" is not the problem's model ("level"))"},
+      {"a level solution with a tilt", 2, [](CalibrationRecord& r) { r.solution.station.tilt_y_rad = 1e-5; },
+       "record.solution.station.tilt_y_rad: must be 0 for model level (only the tilt model solves it), got "
+       "1e-05"},
+      {"a level solution with an elevation-index sigma", 2,
+       [](CalibrationRecord& r) { r.solution.sigma.elevation_index_rad = 1e-6; },
+       "record.solution.sigma.elevation_index_rad: must be 0 for model level"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.what);
+    CalibrationRecord record = make_record(c.k);
+    record.id = "cal-test";
+    ASSERT_TRUE(decode_calibration(encode_calibration(record).value())) << "the undamaged record decodes";
+    c.damage(record);
+    const auto text = encode_calibration(record);
+    ASSERT_TRUE(text) << "the codec writes what it is given; the reader judges it";
+    const auto decoded = decode_calibration(text.value());
+    ASSERT_FALSE(decoded);
+    EXPECT_EQ(decoded.error().reason.rfind(c.reason, 0), 0u) << decoded.error().reason;
   }
 }
 

@@ -6,12 +6,14 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <array>
 #include <boost/crc.hpp>
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "fieldtrack/calib/checks.hpp"
 #include "fieldtrack/protocol/json_fields.hpp"
 
 namespace fieldtrack::daemon {
@@ -274,6 +276,92 @@ calib::Solution decode_solution(const Json& value, const std::string& path) {
   return s;
 }
 
+// ---- Consistency: a record must be one that calib::solve could have produced from its problem ----
+//
+// The checksum proves the bytes are those that were written, not that what was written is whole: a
+// record assembled by hand or by a faulty writer can be CRC-valid and still contradict itself. Each
+// rule throws naming the record's field and the rule it breaks.
+
+void check_problem(const calib::Problem& problem) {
+  if (!(problem.sigma_rad > 0.0)) {
+    throw FieldError("record.problem.sigma_rad: must be > 0, got " + Json(problem.sigma_rad).dump());
+  }
+  if (const auto error = calib::check_control_points(problem.control_points))
+    throw FieldError("record.problem." + error->reason);
+  for (std::size_t i = 0; i < problem.sightings.size(); ++i) {
+    const std::string& id = problem.sightings[i].point_id;
+    const bool known = std::any_of(problem.control_points.begin(), problem.control_points.end(),
+                                   [&](const calib::ControlPoint& p) { return p.id == id; });
+    if (!known) {
+      throw FieldError(json::index("record.problem.sightings", i) + ".point: \"" + id +
+                       "\" is none of the record's control points");
+    }
+  }
+}
+
+void check_non_negative(double value, const std::string& path) {
+  if (!(value >= 0.0)) throw FieldError(path + ": must be >= 0, got " + Json(value).dump());
+}
+
+void check_zero_for_level(double value, const std::string& path) {
+  if (value != 0.0)
+    throw FieldError(path + ": must be 0 for model level (only the tilt model solves it), got " +
+                     Json(value).dump());
+}
+
+void check_model_fields(const calib::Solution& s) {
+  const calib::StationSigma& sigma = s.sigma;
+  for (const auto& [value, name] : {std::pair{sigma.x_m, "x_m"},
+                                    {sigma.y_m, "y_m"},
+                                    {sigma.z_m, "z_m"},
+                                    {sigma.heading_rad, "heading_rad"},
+                                    {sigma.tilt_x_rad, "tilt_x_rad"},
+                                    {sigma.tilt_y_rad, "tilt_y_rad"},
+                                    {sigma.elevation_index_rad, "elevation_index_rad"}}) {
+    check_non_negative(value, std::string("record.solution.sigma.") + name);
+  }
+  for (Eigen::Index k = 0; k < s.covariance.rows(); ++k) {
+    check_non_negative(s.covariance(k, k),
+                       json::index(json::index("record.solution.covariance", static_cast<std::size_t>(k)),
+                                   static_cast<std::size_t>(k)));
+  }
+  if (s.model != calib::Model::level) return;
+  check_zero_for_level(s.station.tilt_x_rad, "record.solution.station.tilt_x_rad");
+  check_zero_for_level(s.station.tilt_y_rad, "record.solution.station.tilt_y_rad");
+  check_zero_for_level(s.station.elevation_index_rad, "record.solution.station.elevation_index_rad");
+  check_zero_for_level(sigma.tilt_x_rad, "record.solution.sigma.tilt_x_rad");
+  check_zero_for_level(sigma.tilt_y_rad, "record.solution.sigma.tilt_y_rad");
+  check_zero_for_level(sigma.elevation_index_rad, "record.solution.sigma.elevation_index_rad");
+}
+
+// One residual per sighting, in the sightings' order (calib::Solution::residuals).
+void check_residuals(const calib::Problem& problem, const calib::Solution& s) {
+  if (s.residuals.size() != problem.sightings.size()) {
+    throw FieldError("record.solution.residuals: " + std::to_string(s.residuals.size()) + " residuals for " +
+                     std::to_string(problem.sightings.size()) + " sightings (one per sighting)");
+  }
+  for (std::size_t i = 0; i < s.residuals.size(); ++i) {
+    const std::string path = json::index("record.solution.residuals", i);
+    if (s.residuals[i].point_id != problem.sightings[i].point_id) {
+      throw FieldError(path + ".point: \"" + s.residuals[i].point_id + "\" is not the point of sightings[" +
+                       std::to_string(i) + "] (\"" + problem.sightings[i].point_id + "\")");
+    }
+    check_non_negative(s.residuals[i].normalized, path + ".normalized");
+  }
+}
+
+void check_consistency(const CalibrationRecord& record) {
+  check_problem(record.problem);
+  const calib::Solution& s = record.solution;
+  if (s.model != record.problem.model) {
+    throw FieldError("record.solution.model: \"" + model_name(s.model) + "\" is not the problem's model (\"" +
+                     model_name(record.problem.model) + "\")");
+  }
+  check_model_fields(s);
+  check_non_negative(s.rms_rad, "record.solution.rms_rad");
+  check_residuals(record.problem, s);
+}
+
 CalibrationRecord decode_record(const Json& value, const std::string& path) {
   object_with(value, path, {"id", "created_ns", "created_utc", "note", "rollback_of", "problem", "solution"});
   CalibrationRecord record;
@@ -297,6 +385,7 @@ CalibrationRecord decode_record(const Json& value, const std::string& path) {
   }
   record.problem = decode_problem(json::require(value, path, "problem"), json::join(path, "problem"));
   record.solution = decode_solution(json::require(value, path, "solution"), json::join(path, "solution"));
+  check_consistency(record);
   return record;
 }
 

@@ -57,7 +57,11 @@ StoreResult<std::string> encode_calibration(const CalibrationRecord& record);
 
 /// \brief Reads a file's text; any problem (not JSON, wrong format or version, checksum mismatch,
 /// missing, unknown or wrong-typed field, covariance of the wrong shape) is an error naming the
-/// field, e.g. `record.solution.station.heading_rad: missing`. Nothing is half-read.
+/// field, e.g. `record.solution.station.heading_rad: missing`. Nothing is half-read. A CRC-valid
+/// record must also agree with itself, or the error names the rule it breaks: sigma_rad > 0; the
+/// control points' ids non-empty and unique; every sighting of one of its own points; the solution
+/// of the problem's model, with one residual per sighting in their order; no negative sigma,
+/// variance, rms or normalized residual; and for the level model, tilt terms and their sigma 0.
 StoreResult<CalibrationRecord> decode_calibration(std::string_view text);
 
 /// \brief UTC in ISO 8601 with nanoseconds, e.g. "2026-12-13T11:45:02.123456789Z".
