@@ -75,7 +75,8 @@ int main(int argc, char** argv) {
   try {
     config = load_config(config_file);
   } catch (const ConfigError& e) {
-    std::cerr << "fieldtrackd: " << e.what() << '\n';  // the reason begins "config: FILE: key"
+    // The reason begins "config: FILE: key" and may quote the file's text: escaped like a log line.
+    std::cerr << "fieldtrackd: " << escape_log_text(e.what()) << '\n';
     return kExitConfig;
   }
   if (options.check_only) {

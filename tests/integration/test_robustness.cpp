@@ -1,6 +1,7 @@
 // Bad input and faults: malformed and oversize POSEs and control requests are refused and counted
-// without disturbing the stream; WATCH subscriptions through the daemon's track port, with spoofed
-// requests earning only the small CHALLENGE; the device unplugged and replugged under load.
+// without disturbing the stream, and what they hold reaches the log only escaped; WATCH subscriptions through
+// the daemon's track port, with spoofed requests earning only the small CHALLENGE; the device unplugged and
+// replugged under load.
 #include <atomic>
 #include <filesystem>
 #include <functional>
@@ -315,6 +316,36 @@ TEST_F(FieldtrackdTest, StatusNamesAMissingDeviceAndShowsTheDeviceClock) {
   EXPECT_GE(clock["uncertainty_ms"].get<double>(), 0.0);
   EXPECT_TRUE(clock["delayed_samples"].is_number_unsigned());
   EXPECT_EQ(device["counters"]["bad_device_times"], 0);
+  stop_daemon();
+}
+
+// Text from the network reaches the log only escaped: a POSE whose class holds a line break and a
+// forged time stamp and level, and one whose bytes are not UTF-8, each give one warning line whose
+// escapes show the bytes that were sent.
+TEST_F(FieldtrackdTest, ANetworkStringNeverForgesALogLineNorPutsRawBytesInIt) {
+  start_simulator(20.0);
+  start_daemon({{"log", {{"throttle_ms", 0}}}});
+  const auto log_shows = [&](const std::string& text) {
+    const auto give_up = std::chrono::steady_clock::now() + 10s;
+    while (daemon_->log().find(text) == std::string::npos) {
+      if (std::chrono::steady_clock::now() > give_up) return false;
+      std::this_thread::sleep_for(20ms);
+    }
+    return true;
+  };
+  sender_.send_to(pose_port_,
+                  "{\"class\":\"X\\n2026-12-15T00:00:00.000 info  \",\"target\":\"A1\",\"seq\":1,\"t_ns\":1,"
+                  "\"position_m\":[0,0,0]}");
+  ASSERT_TRUE(log_shows(R"(got "X\x0a2026-12-15T00:00:00.000 info  ")")) << daemon_->log();
+  sender_.send_to(pose_port_, "{\"class\":\"\xff\xfe\"}");
+  ASSERT_TRUE(log_shows("\\xff")) << daemon_->log();
+
+  const std::string log = daemon_->log();
+  EXPECT_EQ(log.find("\n2026-12-15T00:00:00.000"), std::string::npos) << "a forged line: " << log;
+  EXPECT_EQ(log.find('\xff'), std::string::npos) << "a raw byte that is not UTF-8";
+  const Json status = control_->result("status");
+  EXPECT_EQ(status["pose"]["dropped"]["wrong_class"], 1);
+  EXPECT_EQ(status["pose"]["dropped"]["not_json"], 1);
   stop_daemon();
 }
 

@@ -2,13 +2,21 @@
 // journal with priorities; and a throttle so that a warning that repeats (a flood of bad datagrams,
 // a device that keeps failing to open) is logged at most once per period, with a count of what it
 // held back.
+//
+// Messages carry text from outside: a POSE's class, a device's error reply, a point id sent over the
+// control socket, a file name or a value in the config file. Every message is escaped on its way to
+// the sink (escape_log_text), whoever logged it, so no sender can start a line of its own (a forged
+// time stamp and level) or put bytes that are not UTF-8 into the journal.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
+
+#include <spdlog/fwd.h>
 
 #include "config.hpp"
 
@@ -20,6 +28,17 @@ void setup_logging(const LogConfig& config);
 
 /// \brief Applies a new level; returns false for an unknown level name.
 bool set_log_level(std::string_view level);
+
+/// \brief \p text as printable UTF-8 on one line: each byte of a control character (line breaks
+/// included, C1 controls too), each byte that is not part of well-formed UTF-8, and each backslash
+/// becomes `\xNN`, so that an escape found in a log line was a byte, never typed text; everything
+/// else is kept.
+std::string escape_log_text(std::string_view text);
+
+/// \brief An spdlog formatter of \p pattern (spdlog's pattern flags) whose message is escaped with
+/// escape_log_text; each line ends with \p eol.
+std::unique_ptr<spdlog::formatter> make_log_formatter(const std::string& pattern,
+                                                      const std::string& eol = "\n");
 
 class LogThrottle {
  public:
