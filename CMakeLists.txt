@@ -26,10 +26,23 @@ endif()
 option(FIELDTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FIELDTRACK_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FIELDTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Only the libFuzzer targets of tests/fuzz/ and the libraries they link, with clang (tools/fuzz.sh).
+option(FIELDTRACK_FUZZ "Build the libFuzzer targets (clang) under ASan and UBSan, and nothing else" OFF)
 
-if(FIELDTRACK_SANITIZE)
+if(FIELDTRACK_SANITIZE OR FIELDTRACK_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(FIELDTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR CMAKE_CXX_COMPILER_VERSION VERSION_LESS 14)
+    message(FATAL_ERROR "FIELDTRACK_FUZZ needs clang 14 or later for libFuzzer, got "
+                        "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}: configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++-14 (tools/fuzz.sh does)")
+  endif()
+  # Coverage feedback for libFuzzer in every unit; the targets' mains link libFuzzer itself
+  # (tests/fuzz/CMakeLists.txt). Assertions stay on: a failed one is a finding too.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g1")
 endif()
 
 # Every dependency comes from a Debian package (tools/setup.sh installs them).
@@ -79,6 +92,10 @@ add_subdirectory(transforms)
 add_subdirectory(calib)
 add_subdirectory(drivers)
 add_subdirectory(daemon)
+if(FIELDTRACK_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(tools)
 add_subdirectory(systemd)   # install layout, systemd unit, Debian package (after the targets it installs)
 

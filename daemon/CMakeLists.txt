@@ -7,6 +7,9 @@ add_subdirectory(session)
 add_subdirectory(service)
 
 # fieldtrackd itself: main() over the service (its Daemon, config and logging are internal headers).
-add_executable(fieldtrackd main.cpp)
-target_link_libraries(fieldtrackd PRIVATE fieldtrack::service_internal fieldtrack::program_options spdlog::spdlog)
-fieldtrack_target_defaults(fieldtrackd)
+# Not in the fuzz build, which has the libraries only (and no program_options).
+if(NOT FIELDTRACK_FUZZ)
+  add_executable(fieldtrackd main.cpp)
+  target_link_libraries(fieldtrackd PRIVATE fieldtrack::service_internal fieldtrack::program_options spdlog::spdlog)
+  fieldtrack_target_defaults(fieldtrackd)
+endif()

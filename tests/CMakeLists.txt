@@ -22,3 +22,4 @@ add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(integration)
 add_subdirectory(demo)
+add_subdirectory(fuzz)   # the fuzz targets linked with a replay main: their corpora in ctest
