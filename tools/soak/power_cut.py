@@ -304,20 +304,9 @@ def describe(op):
     return "%s(%s)" % (op[0], base(op[1]))
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("count", nargs="?", type=int, default=100, help="commits recorded and replayed (default 100)")
-    parser.add_argument("--build", default=os.path.join(ROOT, "build"), help="the build directory (default build)")
-    parser.add_argument("--keep", action="store_true", help="keep the temp directory")
-    args = parser.parse_args()
-    if args.count < 1:
-        parser.error("count: expected at least 1")
-    store_tool = os.path.join(args.build, "soak", "fieldtrack-soak-store")
-    if not os.access(store_tool, os.X_OK) or shutil.which("strace") is None:
-        print("power_cut.py: needs %s (cmake --build) and strace" % store_tool, file=sys.stderr)
-        return 2
+def run(count, store_tool, temp):
+    """Seeds a store in temp, records and replays count commits; the exit status."""
     started = time.monotonic()
-    temp = tempfile.mkdtemp(prefix="fieldtrack-power-cut-")
     state = os.path.join(temp, "state")
     calib_dir = os.path.join(state, "calibrations")
     work = os.path.join(temp, "states")
@@ -325,7 +314,7 @@ def main():
     # kKeep (20) records, so that each commit also prunes the oldest one.
     subprocess.run([store_tool, "seed", state, "20", *PROBLEMS], check=True)
     total_states, total_combinations, failures, mutant_failures = 0, 0, [], {}
-    for n in range(1, args.count + 1):
+    for n in range(1, count + 1):
         initial = snapshot(calib_dir)
         old = json.loads(subprocess.run([store_tool, "load", state], check=True, capture_output=True,
                                         text=True).stdout)["id"]
@@ -340,29 +329,47 @@ def main():
         total_states += states
         total_combinations += combos
         failures += ["commit %d: %s" % (n, f) for f in fails]
-        if n == 1 or n == args.count:
+        if n == 1 or n == count:
             for name, mutant in mutants(ops):
                 m_states, _, m_fails = replay(mutant, initial, old, new, work, store_tool)
                 mutant_failures.setdefault(name, [0, 0, ""])
                 mutant_failures[name][0] += m_states
                 mutant_failures[name][1] += len(m_fails)
                 mutant_failures[name][2] = m_fails[0] if m_fails else ""
-        if n % 10 == 0 or n == args.count:
+        if n % 10 == 0 or n == count:
             print("commit %d: %d states so far, %d failures" % (n, total_states, len(failures)), flush=True)
     for f in failures[:20]:
         print("FAIL " + f)
     print("power cut: %d commits, %d crash states loaded (%d prefix x directory-subset x data combinations), "
-          "%d failures, %.0f s" % (args.count, total_states, total_combinations, len(failures),
+          "%d failures, %.0f s" % (count, total_states, total_combinations, len(failures),
                                    time.monotonic() - started))
     for name, (states, fails, example) in mutant_failures.items():
         print("mutant '%s' (first and last commit): %d states, %d caught%s" %
               (name, states, fails, (", e.g. " + example) if example else " -- NOT CAUGHT"))
-    if args.keep:
-        print("kept " + temp)
-    else:
-        shutil.rmtree(temp)
     missed = [name for name, (_, fails, _) in mutant_failures.items() if fails == 0]
     return 0 if not failures and not missed else 1
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("count", nargs="?", type=int, default=100, help="commits recorded and replayed (default 100)")
+    parser.add_argument("--build", default=os.path.join(ROOT, "build"), help="the build directory (default build)")
+    parser.add_argument("--keep", action="store_true", help="keep the temp directory")
+    args = parser.parse_args()
+    if args.count < 1:
+        parser.error("count: expected at least 1")
+    store_tool = os.path.join(args.build, "soak", "fieldtrack-soak-store")
+    if not os.access(store_tool, os.X_OK) or shutil.which("strace") is None:
+        print("power_cut.py: needs %s (cmake --build) and strace" % store_tool, file=sys.stderr)
+        return 2
+    temp = tempfile.mkdtemp(prefix="fieldtrack-power-cut-")
+    try:
+        return run(args.count, store_tool, temp)
+    finally:
+        if args.keep:
+            print("kept " + temp)
+        else:
+            shutil.rmtree(temp, ignore_errors=True)
 
 
 if __name__ == "__main__":
