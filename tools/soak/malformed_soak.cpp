@@ -324,6 +324,8 @@ int run(const Options& o) {
       client = std::make_unique<fieldtrack::daemon::control::ControlClient>(rig.socket_path().string(), 10s);
       ++connections;
     }
+    // Read before this round's extra clients, whose ends may still be open on the daemon's side.
+    if (i == warm_up) before = fieldtrack::soak::read_proc(pid);
     if (i % 1000 == 0) {
       // More clients than control.max_clients (16): those over the limit get one busy line and
       // are closed, the others their status.
@@ -360,7 +362,6 @@ int run(const Options& o) {
       rude_client(rig.socket_path().string(), "{\"id\":1,\"cmd\":\"status\"}\n");
       connections += 2;
     }
-    if (i == warm_up) before = fieldtrack::soak::read_proc(pid);
     if (i % 1000 == 0) {
       rig.status();
       ++status_checks;
