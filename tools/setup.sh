@@ -17,6 +17,10 @@ packages=(
   systemd tmux
   dpkg-dev file python3   # tools/check-package.sh: cpack DEB (dpkg-shlibdeps, file), its test helpers
 )
+# The fuzz build (tools/fuzz.sh) compiles with clang and links libFuzzer and the sanitizer runtimes.
+if [[ " $* " == *" -DFIELDTRACK_FUZZ=ON "* ]]; then
+  packages+=(clang-14 libclang-rt-14-dev libfuzzer-14-dev)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

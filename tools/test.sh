@@ -14,6 +14,9 @@ else
   bash "$root/tools/setup.sh" "$build"
 fi
 ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
+if [ "${1:-}" = "--sanitize" ]; then
+  bash "$root/tools/fuzz.sh" --smoke   # every fuzz target for a fixed number of runs (docs/testing.md)
+fi
 if [ "${1:-}" != "--sanitize" ]; then
   bash "$root/tools/lint.sh" "$build"
   bash "$root/tools/check-package.sh" "$build"   # the unit, the .deb installed and removed, the daemon it starts
