@@ -21,6 +21,9 @@ stage() {  # stage NAME COMMAND...: runs it and says how long it took, for CI's 
   echo "test: $1 took $((SECONDS - start)) s (load $(cut -d' ' -f1-3 /proc/loadavg))"
 }
 stage ctest ctest --test-dir "$build" --output-on-failure -j2 --timeout 600
+if [ "${1:-}" = "--sanitize" ]; then
+  stage fuzz-smoke bash "$root/tools/fuzz.sh" --smoke   # every fuzz target for a fixed number of runs (docs/testing.md)
+fi
 if [ "${1:-}" != "--sanitize" ]; then
   stage lint bash "$root/tools/lint.sh" "$build"
   stage package bash "$root/tools/check-package.sh" "$build"   # the unit, the .deb installed and removed, the daemon it starts
