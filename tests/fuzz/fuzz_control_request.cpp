@@ -61,7 +61,7 @@ Framed frame(std::span<const std::uint8_t> bytes, std::size_t max_line, std::siz
 // A reply as the server sends it: one line, which parses, with the id it was given.
 Json reply_read_back(const std::string& line, const Json& id) {
   FUZZ_CHECK(!line.empty() && line.back() == '\n' && line.find('\n') == line.size() - 1);
-  const Json reply = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+  Json reply = Json::parse(line, nullptr, /*allow_exceptions=*/false);
   FUZZ_CHECK(!reply.is_discarded() && reply.is_object() && reply.contains("id"));
   FUZZ_CHECK(reply.at("id") == id);
   return reply;

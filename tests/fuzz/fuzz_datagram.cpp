@@ -5,8 +5,8 @@
 // accepted datagram holds what messages.hpp promises (a target of 1..64 bytes, finite numbers, a
 // unit quaternion), and its encoding decodes to the same message, bit for bit (the POSE
 // quaternion, normalised on decode, to within rounding).
+#include <bit>
 #include <cmath>
-#include <cstring>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -59,9 +59,13 @@ bool refused_well(const WireResult<T>& result) {
   return one_printable_line(escape_log_text(e.detail));
 }
 
+// Bit for bit: -0.0 is not 0.0 here, the encoder must keep the sign.
 template <std::size_t N>
 bool same_bits(const std::array<double, N>& a, const std::array<double, N>& b) {
-  return std::memcmp(a.data(), b.data(), sizeof(double) * N) == 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;
+  }
+  return true;
 }
 
 template <std::size_t N>
