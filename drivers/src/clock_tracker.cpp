@@ -43,10 +43,19 @@ void ClockTracker::start(std::chrono::nanoseconds device_time, std::chrono::nano
   gap_host_ = host_observed;
 }
 
+// x = host - device, exact in integers. Both differences fit 64 bits, but a device clock that leaps
+// to the end of its range (d near 2^63 ns) seen by a read that returned late (host before its
+// base) would overflow them combined; such a point is a new clock, whose x only needs its sign and
+// size, so it is taken in double.
 ClockTracker::Point ClockTracker::to_point(std::chrono::nanoseconds device_time,
                                            std::chrono::nanoseconds host_observed) const {
   const auto d = device_time - base_device_;
-  return {static_cast<double>(d.count()), static_cast<double>((host_observed - base_host_ - d).count())};
+  const auto since_base = (host_observed - base_host_).count();
+  const double d_ns = static_cast<double>(d.count());
+  std::int64_t x_ns = 0;
+  if (__builtin_sub_overflow(since_base, d.count(), &x_ns))
+    return {d_ns, static_cast<double>(since_base) - d_ns};
+  return {d_ns, static_cast<double>(x_ns)};
 }
 
 std::chrono::nanoseconds ClockTracker::map(std::chrono::nanoseconds device_time) const {

@@ -181,6 +181,22 @@ TEST(DriversClockTracker, RestartsWhenTheDeviceClockLeapsForward) {
   EXPECT_EQ(tracker.delayed(), 1u);
 }
 
+// The largest device time a stream frame may carry (2^63 ns, less than a microsecond), reached in one
+// leap and seen by a read that returned a microsecond before the first one's time (reads return
+// late): host - device no longer fits 64 bits, which was undefined behaviour (UBSan: signed
+// overflow in to_point). It is a new clock like any other leap.
+TEST(DriversClockTracker, ALeapToTheEndOfTheDeviceClocksRangeIsANewClock) {
+  ClockTracker tracker(std::chrono::milliseconds(100), 10);
+  const nanoseconds host0 = std::chrono::hours(1);
+  tracker.update(nanoseconds(0), host0);
+  const nanoseconds last_device = std::chrono::microseconds(9'223'372'036'854'775LL);
+  const nanoseconds host1 = host0 - std::chrono::microseconds(1);
+  const nanoseconds mapped = tracker.update(last_device, host1);
+  EXPECT_EQ(tracker.resets(), 1u);
+  EXPECT_EQ(mapped, host1);
+  EXPECT_EQ(tracker.map(last_device), host1) << "the new clock starts at that sample";
+}
+
 TEST(DriversClockTracker, HasNoUncertaintyBeforeTheFirstSample) {
   ClockTracker tracker(std::chrono::milliseconds(100), 10);
   EXPECT_FALSE(tracker.uncertainty(std::chrono::hours(1)).has_value());

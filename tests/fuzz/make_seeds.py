@@ -7,8 +7,9 @@ Run from anywhere: python3 tests/fuzz/make_seeds.py. It rewrites only the files 
 input that libFuzzer found and someone added to regressions/ by hand stays.
 
 Session targets read records (tests/fuzz/session_harness.hpp): a header byte whose low 5 bits are
-the record's length and whose high 3 bits pick a pause before it (index 3 is 1 ms, 4 is 10 ms, 5 is
-100 ms, 6 is 300 ms, 7 is 3 s); the control-request target reads two bytes of limits first.
+the record's length and whose high 3 bits pick a pause before it (index 1 is none and a read that
+returns at once, 3 is 1 ms, 4 is 10 ms, 5 is 100 ms, 6 is 300 ms, 7 is 3 s); the control-request
+target reads two bytes of limits first.
 """
 import json
 import re
@@ -110,6 +111,11 @@ def driver_seeds():
               stream_frame(4, 0, 0, 0, 0)]
     write("regressions", "stream_session", "device_time_overflow",
           records([("bytes", f) for f in frames]))
+    # A device clock that leaps to the end of its range, read at once after a read that returned
+    # late: host - device overflowed 64 bits in the clock tracker (undefined behaviour).
+    write("regressions", "stream_session", "device_time_leap_after_late_read",
+          bytes([29]) + stream_frame(1, 0, 0, 0, 0) + bytes([1 << 5 | 31]) +
+          stream_frame(2, largest, 0, 0, 0) + b"\x00\x00")
     # A command frame from the device (a framing error for the session) between two samples.
     write("corpus", "stream_session", "command_from_device",
           records([("bytes", stream_frame(10, 5_000_000, 1 << 30, 1 << 20, 0x8001)),

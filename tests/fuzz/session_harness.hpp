@@ -1,8 +1,9 @@
 // Drives one protocol session (drivers/src/session.hpp) the way the driver core does, from one fuzz
 // input: the input is a sequence of records, each a header byte and up to 31 bytes the device
 // sends. The header's low 5 bits are the record's length; its high 3 bits pick a pause before it
-// (none, a millisecond, ..., three seconds), during which the session's timers fire. The bytes then
-// arrive at the line's speed, and each record is one read.
+// (0: none, 1: none and the read returns at once, as after a read that returned late, 2: none,
+// 3: 1 ms, 4: 10 ms, 5: 100 ms, 6: 300 ms, 7: 3 s), during which the session's timers fire. The
+// bytes otherwise arrive at the line's speed, and each record is one read.
 //
 // The host records what the session sends and delivers, and after every read the harness checks
 // what holds for any protocol: the parser's counters only grow, a sample is no more than the frames
@@ -42,6 +43,7 @@ class RecordingHost final : public drivers::SessionHost {
 
 struct Record {
   std::chrono::nanoseconds pause{0};
+  bool at_once = false;  // the read returns when the previous one did: that one was late
   std::span<const std::uint8_t> bytes;
 };
 
@@ -52,7 +54,7 @@ inline std::vector<Record> records_of(std::span<const std::uint8_t> input) {
   for (std::size_t at = 0; at < input.size();) {
     const std::uint8_t header = input[at++];
     const std::size_t n = std::min<std::size_t>(header & 0x1fu, input.size() - at);
-    records.push_back({kPauses[header >> 5], input.subspan(at, n)});
+    records.push_back({kPauses[header >> 5], header >> 5 == 1, input.subspan(at, n)});
     at += n;
   }
   return records;
@@ -81,7 +83,7 @@ class SessionHarness {
     for (const Record& r : records_of(input)) {
       now_ += r.pause;
       fire_timers();
-      now_ += config_.serial.character_time() * static_cast<std::int64_t>(r.bytes.size());
+      if (!r.at_once) now_ += config_.serial.character_time() * static_cast<std::int64_t>(r.bytes.size());
       const std::size_t delivered = host_.samples.size();
       session_->on_bytes(r.bytes, now_);
       check_after_read(delivered);
