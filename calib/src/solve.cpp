@@ -312,6 +312,8 @@ Problem with_model(const Problem& problem, Model model) {
 // keeps, the level fit's χ² is compared with the tilt fit's by the F-test of the three extra
 // parameters, F = ((χ²_level − χ²_tilt) / 3) / (χ²_tilt / r_tilt), against its 95 % quantile. Tilt is
 // taken only when it lowers the misfit by more than three parameters explain by chance.
+constexpr double kNegligibleChi2 = 1e-6;
+
 Result<Solution> solve_automatic(const Problem& problem, const PreparedProblem& prepared) {
   const Problem level = with_model(problem, Model::level);
   const auto finish = [&](Result<Solution> r, std::string why) -> Result<Solution> {
@@ -346,9 +348,11 @@ Result<Solution> solve_automatic(const Problem& problem, const PreparedProblem& 
   const double chi2_level = level_fit.cost / (problem.sigma_rad * problem.sigma_rad);
   const int extra = kTiltParams - kLevelParams;
   const double critical = detail::f_quantile(detail::kTestLevel, extra, t.redundancy);
-  const double f = t.chi2 > 0.0          ? ((chi2_level - t.chi2) / extra) / (t.chi2 / t.redundancy)
-                   : chi2_level > t.chi2 ? std::numeric_limits<double>::infinity()
-                                         : 0.0;
+  // A gain far below one σ² is rounding (exact sightings fit either model), never evidence of tilt.
+  const double gain = chi2_level - t.chi2;
+  const double f = !(gain > kNegligibleChi2) ? 0.0
+                   : t.chi2 > 0.0            ? (gain / extra) / (t.chi2 / t.redundancy)
+                                             : std::numeric_limits<double>::infinity();
   const std::string test =
       fmt::format("F = {:.3g} {} {:.2f}, the 95 % limit of F({}, {}); χ² level {:.1f}, tilt {:.1f}", f,
                   f > critical ? ">" : "≤", critical, extra, t.redundancy, chi2_level, t.chi2);

@@ -137,6 +137,18 @@ TEST(AutomaticModel, KeepsLevelOnLevelDataNineteenTimesInTwentyAndTiltWhereItSho
   EXPECT_GE(tilt_found, trials * 9 / 10);
 }
 
+TEST(AutomaticModel, ExactLevelSightingsStayLevel) {
+  // Both models fit exact sightings to rounding; rounding is no evidence of tilt.
+  Problem p = synthetic::make_problem(synthetic::runway_station(), runway_marks());
+  p.model = Model::automatic;
+  const Solution s = solve(p).value();
+  EXPECT_EQ(s.model, Model::level) << s.model_choice;
+  EXPECT_EQ(
+      s.model_choice.rfind("level: tilting the turntable does not explain the sightings better (F = 0 ", 0),
+      0u)
+      << s.model_choice;
+}
+
 TEST(AutomaticModel, FewerThanFourMarksMeansLevelAndSaysWhy) {
   Problem p =
       synthetic::make_problem(synthetic::runway_station(), synthetic::centerline_points({-30, 10, 50}));
