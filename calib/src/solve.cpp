@@ -288,7 +288,6 @@ Result<Solution> solve_least_squares(const Problem& problem, const PreparedProbl
   if (solution.global_test.passed()) return solution;
   // What the snooping was allowed to leave out still leaves a fit the noise cannot explain: the model
   // is wrong (or σ is), not some sightings. The flags already made stay (each passed its own test).
-  solution.model_misfit = true;
   solution.warnings.insert(solution.warnings.begin(),
                            detail::misfit_warning(problem.model, prepared, solution.residuals,
                                                   solution.global_test, problem.sigma_rad));

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include "fieldtrack/calib/solve.hpp"
@@ -66,7 +67,6 @@ TEST(GlobalTest, OnGoodDataTheVarianceFactorIsOneAndTheTestPassesNineteenTimesIn
     ASSERT_EQ(s.global_test.redundancy, 2 * 8 - kLevelParams - 2 * flagged(s));
     passed += s.global_test.passed() ? 1 : 0;
     factor_sum += s.global_test.variance_factor;
-    EXPECT_EQ(s.model_misfit, !s.global_test.passed());
     EXPECT_LE(flagged(s), 1);
   }
   // Snooping removes the occasional 3σ reading before the test, so the pass rate is at least the
@@ -78,7 +78,7 @@ TEST(GlobalTest, OnGoodDataTheVarianceFactorIsOneAndTheTestPassesNineteenTimesIn
 TEST(GlobalTest, ATiltedStationSolvedAsLevelIsAMisfitWithTheTiltHintNotSixBlunders) {
   const Problem p = synthetic::make_problem(tilted_station(), runway_marks());
   const Solution s = solve(p).value();
-  EXPECT_TRUE(s.model_misfit);
+  EXPECT_TRUE(s.model_misfit());
   EXPECT_FALSE(s.global_test.passed());
   EXPECT_GT(s.global_test.variance_factor, 10.0);
   EXPECT_LE(flagged(s), 1) << "at most 20 % of 8 sightings";
@@ -96,7 +96,7 @@ TEST(GlobalTest, WithThreeMarksTheHintAsksForAFourth) {
   station.tilt_x_rad = deg_to_rad(0.1);
   const std::vector<Eigen::Vector3d> marks = {{0, -150, 0}, {0, 60, 0}, {22, 150, 0.3}};
   const Solution s = solve(synthetic::make_problem(station, marks, 0.0, nullptr, 2)).value();
-  ASSERT_TRUE(s.model_misfit) << s.global_test.chi2;
+  ASSERT_TRUE(s.model_misfit()) << s.global_test.chi2;
   EXPECT_NE(s.warnings.front().find("Sight at least 4 distinct marks"), std::string::npos)
       << s.warnings.front();
 }
@@ -109,7 +109,7 @@ TEST(AutomaticModel, SolvesTheTiltedStationExactlyAndSaysWhy) {
   EXPECT_EQ(s.model_requested, Model::automatic);
   EXPECT_EQ(s.model_choice.rfind("tilt: the sightings show the turntable is not level (F = ", 0), 0u)
       << s.model_choice;
-  EXPECT_FALSE(s.model_misfit);
+  EXPECT_FALSE(s.model_misfit());
   EXPECT_EQ(flagged(s), 0);
   EXPECT_NEAR((s.station.position_m - tilted_station().position_m).norm(), 0.0, 1e-6);
   EXPECT_NEAR(transforms::rad_to_deg(s.station.tilt_x_rad), 0.05, 1e-6);
@@ -129,10 +129,13 @@ TEST(AutomaticModel, KeepsLevelOnLevelDataNineteenTimesInTwentyAndTiltWhereItSho
     Problem q = synthetic::make_problem(tilted_station(), runway_marks(), sigma, &rng);
     q.model = Model::automatic;
     const Solution s = solve(q).value();
-    tilt_found += s.model == Model::tilt && !s.model_misfit ? 1 : 0;
+    tilt_found += s.model == Model::tilt && !s.model_misfit() ? 1 : 0;
   }
   // The F-test at 5 %: level kept in 95 % of level cases (2σ binomial over 400: ±2.2 %). A 0.05° tilt is
-  // 180″ against 20″ readings: found every time.
+  // 180″ against 20″ readings: found, with a passing global test, in nine cases in ten at least (the
+  // test of the tilt fit itself fails about one time in twenty).
+  std::printf("auto over %d trials: level kept on level data %d, tilt found on tilted data %d\n", trials,
+              level, tilt_found);
   EXPECT_GE(level, 371);
   EXPECT_GE(tilt_found, trials * 9 / 10);
 }
@@ -169,7 +172,7 @@ TEST(Snooping, OneRealBlunderAmongEightNoisySightingsIsStillFound) {
     p.sightings[wrong].encoder.elevation_rad += deg_to_rad(0.1);  // 18σ
     const Solution s = solve(p).value();
     found += s.residuals[wrong].outlier && flagged(s) == 1 ? 1 : 0;
-    misfits += s.model_misfit ? 1 : 0;
+    misfits += s.model_misfit() ? 1 : 0;
   }
   EXPECT_EQ(found, trials);
   EXPECT_LE(misfits, trials / 10) << "the global test after the blunder is out: about 5 % by chance";

@@ -684,11 +684,11 @@ TEST(CalibrationSession, AMisfitSolutionIsCommittedOnlyWhenForced) {
     ASSERT_TRUE(solved) << solved.error().reason;
     if (model == calib::Model::automatic) {
       EXPECT_EQ(solved.value().model, calib::Model::tilt) << solved.value().model_choice;
-      EXPECT_FALSE(solved.value().model_misfit);
+      EXPECT_FALSE(solved.value().model_misfit());
       EXPECT_TRUE(session.commit(stream.time(), no_install));
       continue;
     }
-    ASSERT_TRUE(solved.value().model_misfit) << solved.value().global_test.chi2;
+    ASSERT_TRUE(solved.value().model_misfit()) << solved.value().global_test.chi2;
     const auto refused = session.commit(stream.time(), no_install);
     ASSERT_FALSE(refused);
     EXPECT_EQ(refused.error().code, SessionErrorCode::wrong_state);
@@ -697,7 +697,7 @@ TEST(CalibrationSession, AMisfitSolutionIsCommittedOnlyWhenForced) {
     EXPECT_EQ(session.state(), SessionState::solved) << "the sightings are kept";
     const auto forced = session.commit(stream.time(), no_install, true);
     ASSERT_TRUE(forced) << forced.error().reason;
-    EXPECT_TRUE(forced.value().solution.model_misfit);
+    EXPECT_TRUE(forced.value().solution.model_misfit());
   }
 }
 

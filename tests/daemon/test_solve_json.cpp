@@ -217,7 +217,6 @@ TEST(SolutionToJson, TheGlobalTestAndTheModelChoiceAreReported) {
   calib::Solution s;
   s.sigma_rad = 20 * kPi / 180 / 3600;
   s.global_test = {8, 107.4, 13.425, 15.507};
-  s.model_misfit = true;
   const auto misfit = nlohmann::json::parse(solution_to_json(s));
   EXPECT_EQ(misfit["status"], "model_misfit");
   EXPECT_EQ(misfit["global_test"], "fail");
@@ -229,7 +228,6 @@ TEST(SolutionToJson, TheGlobalTestAndTheModelChoiceAreReported) {
   EXPECT_FALSE(misfit.contains("model_choice")) << "only for model auto";
 
   s.global_test = {8, 6.0, 0.75, 15.507};
-  s.model_misfit = false;
   s.model_requested = calib::Model::automatic;
   s.model_choice = "level: tilting the turntable does not explain the sightings better (…)";
   const auto good = nlohmann::json::parse(solution_to_json(s));

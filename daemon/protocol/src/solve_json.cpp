@@ -234,7 +234,7 @@ nlohmann::ordered_json solution_json(const calib::Solution& solution) {
   out["model"] = tilt ? "tilt" : "level";
   out["method"] = solution.method == calib::Method::closed_form ? "closed_form" : "least_squares";
   if (solution.model_requested == calib::Model::automatic) out["model_choice"] = solution.model_choice;
-  out["status"] = solution.model_misfit ? "model_misfit" : "ok";
+  out["status"] = solution.model_misfit() ? "model_misfit" : "ok";
   out["rms_arcsec"] = rad_to_arcsec(solution.rms_rad);
   const calib::GlobalTest& test = solution.global_test;
   out["sigma_arcsec"] = rad_to_arcsec(solution.sigma_rad);

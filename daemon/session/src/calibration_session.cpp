@@ -336,7 +336,7 @@ SessionResult<CommitCandidate> CalibrationSession::commit(UnixTime now, const In
                      ? "commit: wrong state: sightings were added since the last solve; solve again"
                      : "commit: wrong state: nothing solved yet; solve first");
   }
-  if (impl_->solution->model_misfit && !force) {
+  if (impl_->solution->model_misfit() && !force) {
     return error(SessionErrorCode::wrong_state,
                  "commit: refused: the solution is a model misfit (its first warning says why); solve "
                  "again with the model it suggests, or re-sight, or commit with force to install it anyway");

@@ -76,12 +76,7 @@ struct Solution {
   Model model_requested = Model::level;  ///< the Problem's
   std::string model_choice;              ///< with Model::automatic: the model taken and why
   double sigma_rad = 0.0;                ///< the a-priori σ of one reading that the tests assume
-  GlobalTest global_test;                ///< at the reported fit
-  /// The global test fails even with every blunder the redundancy allows left out: the model does
-  /// not fit the data (a station that is not level solved as level, a wrong σ, a wrong mark
-  /// coordinate). The first warning names the likely cause. A misfit solution is shown, never offered
-  /// as good.
-  bool model_misfit = false;
+  GlobalTest global_test;                ///< at the reported fit, after data snooping
   transforms::StationPose station;
   Eigen::MatrixXd covariance;  // kLevelParams or kTiltParams square, order of Param
   StationSigma sigma;
@@ -90,6 +85,11 @@ struct Solution {
   std::vector<Residual> residuals;  // one per sighting, input order
   std::vector<std::string> warnings;
   int iterations = 0;
+
+  /// The global test fails even with every blunder snooping may remove left out: the model does not
+  /// fit the data (a station that is not level solved as level, a wrong σ, a wrong mark coordinate).
+  /// The first warning names the likely cause. A misfit solution is shown, never offered as good.
+  bool model_misfit() const { return !global_test.passed(); }
 };
 
 }  // namespace fieldtrack::calib

@@ -16,7 +16,7 @@ namespace fieldtrack::calib {
 /// (|w| > 3 flags the worst sighting, which is left out and the fit repeated, one a pass, at most 20 %
 /// of the sightings in all, never down to no redundancy, and while at least 2 (tilt: 4) distinct
 /// points stay). Then the global test: χ² of the kept residuals against its 95 % quantile. A fit that
-/// still fails it is a model misfit (Solution::model_misfit), the likely cause in its first warning.
+/// still fails it is a model misfit (Solution::model_misfit()), the likely cause in its first warning.
 /// Model::automatic solves both models and keeps tilt where an F-test says the data support it
 /// (Solution::model_choice says why). Covariance is sigma_rad²·(JᵀJ)⁻¹ at the reported solution;
 /// Residual::normalized is max(|azimuth|, |elevation|)/sigma_rad (plain, not standardised).

@@ -197,7 +197,7 @@ class CalibrationSession {
   /// \brief `calib commit`: needs a fresh solve. Calls \p install with the candidate; if it succeeds
   /// the session ends (idle) and the candidate is returned, otherwise install_failed and the session
   /// stays solved, so the operator can retry or abort without losing the sightings. A solution that
-  /// is a model misfit (calib::Solution::model_misfit) is refused with wrong_state unless \p force:
+  /// is a model misfit (calib::Solution::model_misfit()) is refused with wrong_state unless \p force:
   /// the data do not support it, so it is never installed by default.
   SessionResult<CommitCandidate> commit(UnixTime now, const InstallCalibration& install, bool force = false);
 
