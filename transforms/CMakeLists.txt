@@ -6,5 +6,7 @@ fieldtrack_add_library(transforms
     src/station.cpp
     src/chain.cpp
     src/encoder_history.cpp
+    src/chain_jacobian.cpp
+    src/track_covariance.cpp
   PUBLIC Eigen3::Eigen)
 add_subdirectory(geodesy)

@@ -75,6 +75,29 @@ TEST(EncoderHistory, ExtrapolatesOnlyWithinTheBound) {
   EXPECT_EQ(h.at(at_ms(490), limits).status, HistoryStatus::interpolated);
 }
 
+TEST(EncoderHistory, SaysWhichSamplesAndRateAnAnswerCameFrom) {
+  const EncoderHistory h = slewing_history(10.0, 50);  // 20 deg/s and -3 deg/s, newest at 490 ms
+  const HistoryLimits limits{15ms, 250ms};
+  const auto inside = h.at(at_ms(123), limits);  // between 120 and 130 ms
+  EXPECT_EQ(inside.span, 10ms);
+  EXPECT_NEAR(inside.fraction, 0.3, 1e-9);
+  EXPECT_NEAR(inside.rate.azimuth_rad, deg_to_rad(20.0), 1e-9);
+  EXPECT_NEAR(inside.rate.elevation_rad, deg_to_rad(-3.0), 1e-9);
+  const auto ahead = h.at(at_ms(500), limits);  // a span past 480..490
+  EXPECT_NEAR(ahead.fraction, 2.0, 1e-9);
+  // Stale: held at the newest, but the rate still says how fast the head was turning.
+  const auto stale = h.at(at_ms(590), limits);
+  EXPECT_EQ(stale.status, HistoryStatus::stale);
+  EXPECT_NEAR(stale.rate.azimuth_rad, deg_to_rad(20.0), 1e-9);
+  EXPECT_NEAR(stale.fraction, 11.0, 1e-9);
+  // One sample: no span, no rate.
+  EncoderHistory one(16);
+  one.push({at_ms(0), truth(0)});
+  const auto single = one.at(at_ms(5), limits);
+  EXPECT_EQ(single.span, 0ms);
+  EXPECT_EQ(single.rate.azimuth_rad, 0.0);
+}
+
 TEST(EncoderHistory, FlagsGapsWhereTheDeviceWasAway) {
   EncoderHistory h;
   h.push({at_ms(0), truth(0)});

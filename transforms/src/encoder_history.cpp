@@ -15,8 +15,26 @@ AzEl lerp(const AzEl& a, const AzEl& b, double f) {
           a.elevation_rad + f * (b.elevation_rad - a.elevation_rad)};
 }
 
-double fraction(UnixTime from, UnixTime to, UnixTime t) {
-  return std::chrono::duration<double>(t - from).count() / std::chrono::duration<double>(to - from).count();
+// A lookup answered by one sample's angles.
+HistoryLookup one(const AzEl& angles, HistoryStatus status, std::chrono::nanoseconds age) {
+  HistoryLookup out;
+  out.angles = angles;
+  out.status = status;
+  out.age = age;
+  return out;
+}
+
+// The lookup between samples a (earlier) and b at instant t.
+HistoryLookup between(const TimedAngles& a, const TimedAngles& b, UnixTime t, HistoryStatus status,
+                      std::chrono::nanoseconds age) {
+  const double span_s = std::chrono::duration<double>(b.time - a.time).count();
+  const double f = std::chrono::duration<double>(t - a.time).count() / span_s;
+  HistoryLookup out = one(lerp(a.angles, b.angles, f), status, age);
+  out.span = b.time - a.time;
+  out.fraction = f;
+  out.rate = {wrap_pi(b.angles.azimuth_rad - a.angles.azimuth_rad) / span_s,
+              (b.angles.elevation_rad - a.angles.elevation_rad) / span_s};
+  return out;
 }
 
 }  // namespace
@@ -40,16 +58,23 @@ HistoryLookup EncoderHistory::at(UnixTime t, const HistoryLimits& limits) const 
   const TimedAngles& last = newest();
   if (t >= last.time) {
     const auto age = t - last.time;
-    if (age > limits.max_extrapolation) return {last.angles, HistoryStatus::stale, age};
-    if (size_ < 2 || age.count() == 0) {
-      return {last.angles, age.count() == 0 ? HistoryStatus::interpolated : HistoryStatus::extrapolated, age};
-    }
+    const bool stale = age > limits.max_extrapolation;
+    const HistoryStatus held = stale              ? HistoryStatus::stale
+                               : age.count() == 0 ? HistoryStatus::interpolated
+                                                  : HistoryStatus::extrapolated;
+    if (size_ < 2) return one(last.angles, held, age);
     const TimedAngles& prev = sample(size_ - 2);
-    if (last.time - prev.time > limits.max_gap) return {last.angles, HistoryStatus::extrapolated, age};
-    return {lerp(prev.angles, last.angles, fraction(prev.time, last.time, t)), HistoryStatus::extrapolated,
-            age};
+    if (last.time - prev.time > limits.max_gap) return one(last.angles, held, age);
+    // Past the newest sample: extrapolated along the last two. Held at the newest when stale or
+    // exactly on it; the span and rate still say how fast the angles were changing.
+    HistoryLookup out = between(prev, last, t, HistoryStatus::extrapolated, age);
+    if (held != HistoryStatus::extrapolated) {
+      out.angles = last.angles;
+      out.status = held;
+    }
+    return out;
   }
-  if (t < oldest().time) return {oldest().angles, HistoryStatus::too_old, std::chrono::nanoseconds(0)};
+  if (t < oldest().time) return one(oldest().angles, HistoryStatus::too_old, std::chrono::nanoseconds(0));
 
   // Binary search for the first sample newer than t; it exists because t < newest.
   std::size_t lo = 0, hi = size_ - 1;
@@ -66,7 +91,7 @@ HistoryLookup EncoderHistory::at(UnixTime t, const HistoryLimits& limits) const 
   const auto age = t - before.time;
   const HistoryStatus status =
       after.time - before.time > limits.max_gap ? HistoryStatus::gap : HistoryStatus::interpolated;
-  return {lerp(before.angles, after.angles, fraction(before.time, after.time, t)), status, age};
+  return between(before, after, t, status, age);
 }
 
 }  // namespace fieldtrack::transforms

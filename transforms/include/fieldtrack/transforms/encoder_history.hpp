@@ -34,6 +34,13 @@ struct HistoryLookup {
   /// Time from the newest sample at or before the instant to the instant (>= 0; zero when empty
   /// or too old).
   std::chrono::nanoseconds age{0};
+  /// The two samples the answer was drawn from, for its error (the TRACK covariance): the time
+  /// between them (zero when one sample gave the answer), where the instant lies between them
+  /// (0 at the earlier, 1 at the later, above 1 when extrapolated), and the angular rate between
+  /// them in rad/s (azimuth the shorter way round; zero with one sample).
+  std::chrono::nanoseconds span{0};
+  double fraction = 0.0;
+  AzEl rate;
 };
 
 struct HistoryLimits {
