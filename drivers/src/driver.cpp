@@ -129,6 +129,7 @@ class Driver::Impl final : public SessionHost, public std::enable_shared_from_th
     s.device_time = raw.device_time;
     s.sequence = raw.sequence;
     s.status_bits = raw.status_bits;
+    s.time_uncertainty = raw.time_uncertainty;
     ++counters_.samples;
     recent_.push_back(raw.received);
     while (recent_.size() > 2 && recent_.back() - recent_.front() > std::chrono::seconds(1))

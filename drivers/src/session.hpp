@@ -26,6 +26,7 @@ struct RawSample {
   std::optional<std::chrono::microseconds> device_time;
   std::optional<std::uint32_t> sequence;
   std::uint16_t status_bits = 0;
+  std::optional<std::chrono::nanoseconds> time_uncertainty;  // how far latched may be off
 };
 
 class SessionHost {

@@ -87,6 +87,7 @@ class StreamSession final : public ParsedSession<stream::Parser> {
     s.device_time = device;
     s.sequence = m->sequence;
     s.status_bits = m->status;
+    s.time_uncertainty = tracker_.uncertainty(observed.time_since_epoch());
     host_.deliver(s);
   }
 

@@ -108,6 +108,82 @@ TEST(LivePath, StatusOfEveryDegradedCase) {
   EXPECT_EQ(live.counters().tracks_by_status[static_cast<int>(TrackStatus::stale_encoder)], 3u);
 }
 
+// A 20 deg/s azimuth slew sampled at 1 kHz for 200 ms, each sample stamped with \p uncertainty.
+void slew_with_uncertainty(LivePath& live, std::chrono::nanoseconds uncertainty, double rate_deg_s = 20.0) {
+  live.set_time_uncertainty(uncertainty);
+  for (int i = 0; i <= 200; ++i) {
+    const std::int64_t t = i * 1'000'000;
+    live.on_sample({at_ns(t), {deg_to_rad(rate_deg_s) * static_cast<double>(t) * 1e-9, deg_to_rad(3.0)}});
+  }
+}
+
+TEST(LivePath, TimeUncertainWhenTheUncertaintyCostsMoreThanTheAngleBound) {
+  // At 20 deg/s the 0.005 deg bound is 0.25 ms: 0.24 ms passes, 0.26 ms does not.
+  for (const auto& [uncertainty, expected] :
+       {std::pair{240us, TrackStatus::ok}, std::pair{260us, TrackStatus::time_uncertain}}) {
+    LivePath live({});
+    live.set_calibration(calibration("cal-1", 0.0));
+    slew_with_uncertainty(live, uncertainty);
+    EXPECT_EQ(live.convert(pose_on_axis(150'500'000, 1000.0)).status, expected) << uncertainty.count();
+    // Beyond the newest sample, an extrapolation is judged by the same rule.
+    const TrackStatus past = expected == TrackStatus::ok ? TrackStatus::extrapolated : expected;
+    EXPECT_EQ(live.convert(pose_on_axis(205'000'000, 1000.0)).status, past) << uncertainty.count();
+  }
+  // Without a calibration the frame is the first thing to know.
+  LivePath uncalibrated({});
+  slew_with_uncertainty(uncalibrated, 1ms);
+  EXPECT_EQ(uncalibrated.convert(pose_on_axis(150'500'000, 1000.0)).status, TrackStatus::uncalibrated);
+}
+
+TEST(LivePath, TimeUncertainPastThePlainBoundEvenStandingStill) {
+  for (const auto& [uncertainty, expected] :
+       {std::pair{1900us, TrackStatus::ok}, std::pair{2100us, TrackStatus::time_uncertain}}) {
+    LivePath live({});
+    live.set_calibration(calibration("cal-1", 0.0));
+    slew_with_uncertainty(live, uncertainty, 0.0);
+    EXPECT_EQ(live.convert(pose_on_axis(150'500'000, 1000.0)).status, expected) << uncertainty.count();
+  }
+  LivePathConfig config;
+  config.max_time_uncertainty = 5ms;
+  LivePath looser(config);
+  looser.set_calibration(calibration("cal-1", 0.0));
+  slew_with_uncertainty(looser, 4ms, 0.0);
+  EXPECT_EQ(looser.convert(pose_on_axis(150'500'000, 1000.0)).status, TrackStatus::ok);
+}
+
+TEST(LivePath, TheUncertaintyIsThatOfTheSamplesAroundTheFrame) {
+  // Samples up to 100 ms were stamped with 1 ms of doubt (a stall), those after with 10 us.
+  LivePath live({});
+  live.set_calibration(calibration("cal-1", 0.0));
+  for (int i = 0; i <= 200; ++i) {
+    const std::int64_t t = i * 1'000'000;
+    live.set_time_uncertainty(i <= 100 ? std::optional(std::chrono::nanoseconds(1ms)) : 10us);
+    live.on_sample({at_ns(t), {deg_to_rad(20.0) * static_cast<double>(t) * 1e-9, 0.0}});
+  }
+  EXPECT_EQ(live.convert(pose_on_axis(99'500'000, 1000.0)).status, TrackStatus::time_uncertain);
+  EXPECT_EQ(live.convert(pose_on_axis(100'500'000, 1000.0)).status, TrackStatus::time_uncertain);
+  EXPECT_EQ(live.convert(pose_on_axis(101'500'000, 1000.0)).status, TrackStatus::ok);
+  // A driver that cannot say leaves only the alignment to judge.
+  live.set_time_uncertainty(std::nullopt);
+  live.on_sample({at_ns(201'000'000), {deg_to_rad(20.0) * 0.201, 0.0}});
+  EXPECT_EQ(live.convert(pose_on_axis(200'500'000, 1000.0)).status, TrackStatus::ok);
+  EXPECT_EQ(live.counters().tracks_by_status[static_cast<int>(TrackStatus::time_uncertain)], 2u);
+}
+
+TEST(LivePath, LatestAlignmentIsTimeUncertainOnAMovingTurntable) {
+  // The newest sample is 1.3 ms after the frame: at 20 deg/s that is 0.026 deg, over the bound;
+  // standing still it costs nothing.
+  LivePathConfig config;
+  config.alignment = TimeAlignment::latest;
+  for (const auto& [rate, expected] :
+       {std::pair{20.0, TrackStatus::time_uncertain}, std::pair{0.0, TrackStatus::ok}}) {
+    LivePath live(config);
+    live.set_calibration(calibration("cal-1", 0.0));
+    slew_with_uncertainty(live, 0us, rate);
+    EXPECT_EQ(live.convert(pose_on_axis(198'700'000, 1000.0)).status, expected) << rate;
+  }
+}
+
 TEST(LivePath, CalibrationSwapAppliesFromTheNextTrack) {
   LivePath live({});
   live.on_sample({at_ns(0), {0.0, 0.0}});

@@ -401,7 +401,7 @@ TEST(DecodeTrack, RejectsUnknownStatusAndOtherClasses) {
 
 TEST(TrackStatus, NamesRoundTrip) {
   for (const auto s : {TrackStatus::ok, TrackStatus::uncalibrated, TrackStatus::stale_encoder,
-                       TrackStatus::extrapolated, TrackStatus::no_encoder}) {
+                       TrackStatus::extrapolated, TrackStatus::no_encoder, TrackStatus::time_uncertain}) {
     EXPECT_EQ(parse_track_status(track_status_name(s)), s);
   }
   EXPECT_FALSE(parse_track_status("OK"));

@@ -73,13 +73,15 @@ std::string_view track_status_name(TrackStatus status) {
       return "extrapolated";
     case TrackStatus::no_encoder:
       return "no_encoder";
+    case TrackStatus::time_uncertain:
+      return "time_uncertain";
   }
   return "unknown";
 }
 
 std::optional<TrackStatus> parse_track_status(std::string_view name) {
   for (const auto s : {TrackStatus::ok, TrackStatus::uncalibrated, TrackStatus::stale_encoder,
-                       TrackStatus::extrapolated, TrackStatus::no_encoder}) {
+                       TrackStatus::extrapolated, TrackStatus::no_encoder, TrackStatus::time_uncertain}) {
     if (track_status_name(s) == name) return s;
   }
   return std::nullopt;

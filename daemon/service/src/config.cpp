@@ -285,6 +285,12 @@ Fields<LivePathConfig> live_fields() {
        [](const Json& v, const std::string& p, L& c) {
          c.limits.max_gap = decimal_duration<std::chrono::microseconds>(v, p, 1000);
        }},
+      {"max_time_error_deg",
+       [](const Json& v, const std::string& p, L& c) { c.max_time_error_deg = json::expect_number(v, p); }},
+      {"max_time_uncertainty_ms",
+       [](const Json& v, const std::string& p, L& c) {
+         c.max_time_uncertainty = decimal_duration<std::chrono::microseconds>(v, p, 1000);
+       }},
       {"time_alignment",
        [](const Json& v, const std::string& p, L& c) {
          c.alignment = one_of<TimeAlignment>(

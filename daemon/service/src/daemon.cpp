@@ -166,6 +166,7 @@ void Daemon::stop() {
 
 void Daemon::on_sample(const drivers::Sample& sample) {
   const transforms::TimedAngles timed{sample.host_time, sample.angles};
+  live_.set_time_uncertainty(sample.time_uncertainty);
   live_.on_sample(timed);
   calibration_.on_sample(timed);
 }

@@ -12,6 +12,7 @@
 #include "fieldtrack/protocol/messages.hpp"
 #include "fieldtrack/transforms/chain.hpp"
 #include "fieldtrack/transforms/encoder_history.hpp"
+#include "sample_uncertainty.hpp"
 
 namespace fieldtrack::daemon {
 
@@ -33,6 +34,12 @@ struct LivePathConfig {
   TimeAlignment alignment = TimeAlignment::interpolate;
   std::size_t history_capacity = 8192;
   transforms::RigidTransform T_E_C = transforms::default_T_E_C();
+  /// A TRACK whose angles may be off by more than this, its samples' time uncertainty times the
+  /// turntable's angular rate at t_ns, is `time_uncertain` (live.max_time_error_deg).
+  double max_time_error_deg = 0.005;
+  /// So is one whose samples' time uncertainty alone exceeds this, whatever the rate
+  /// (live.max_time_uncertainty_ms).
+  std::chrono::nanoseconds max_time_uncertainty{std::chrono::milliseconds(2)};
 
   /// \brief nullopt when valid, else `<key>: expected RANGE, got VALUE`, named by the config keys
   /// (`live.max_gap_ms`, `camera.lever_arm_m[2]`) that fill this struct.
@@ -43,7 +50,7 @@ struct LivePathCounters {
   std::uint64_t samples = 0;
   std::uint64_t samples_out_of_order = 0;
   std::uint64_t tracks = 0;
-  std::uint64_t tracks_by_status[5] = {};  // indexed by TrackStatus
+  std::uint64_t tracks_by_status[6] = {};  // indexed by TrackStatus
 };
 
 class LivePath {
@@ -53,6 +60,10 @@ class LivePath {
   /// \brief Adds an encoder sample (docs/geometry.md angles at its host time). Out-of-order samples are
   /// counted and ignored.
   void on_sample(const transforms::TimedAngles& sample);
+  /// \brief How far the time stamps of the samples added from now on may be off (the driver's
+  /// per-sample figure: the clock mapping's uncertainty, or half a polled reply's time bracket);
+  /// nullopt: the driver cannot say, and only the alignment itself is judged.
+  void set_time_uncertainty(std::optional<std::chrono::nanoseconds> uncertainty);
 
   /// \brief Replaces the live calibration (nullptr: uncalibrated).
   void set_calibration(std::shared_ptr<const LiveStation> calibration);
@@ -61,7 +72,8 @@ class LivePath {
   /// \brief The TRACK for one POSE (seq left 0: the publisher numbers per destination). Always
   /// produces a track; `status` says when it is not to be trusted, worst first: no_encoder,
   /// stale_encoder (newest sample too old, frame before the history, or in a gap where the device
-  /// was away), uncalibrated (position then in the turntable base frame R), extrapolated, ok.
+  /// was away), uncalibrated (position then in the turntable base frame R), time_uncertain (the
+  /// angles' time may be off by more than the config's bounds allow), extrapolated, ok.
   TrackMessage convert(const PoseMessage& pose);
 
   const transforms::EncoderHistory& history() const { return history_; }
@@ -70,6 +82,8 @@ class LivePath {
  private:
   LivePathConfig config_;
   transforms::EncoderHistory history_;
+  SampleUncertainty uncertainty_;                 // per sample, beside history_
+  std::chrono::nanoseconds next_uncertainty_{0};  // for the samples to come
   std::shared_ptr<const LiveStation> calibration_;
   transforms::FieldChain chain_;  // station of calibration_, cached T_G_R
   LivePathCounters counters_;

@@ -27,6 +27,9 @@ struct Sample {
   std::optional<std::chrono::microseconds> device_time;  // streaming protocol only
   std::optional<std::uint32_t> sequence;                 // streaming protocol only
   std::uint16_t status_bits = 0;  // streaming protocol only (docs/streaming-protocol.md)
+  /// How far host_time may be off the true latch time (docs/drivers.md, "Time stamps"): the
+  /// device-clock mapping's uncertainty (streaming protocol); nullopt when the driver cannot say.
+  std::optional<std::chrono::nanoseconds> time_uncertainty;
 
   std::int64_t t_ns() const { return host_time.time_since_epoch().count(); }
 };

@@ -78,9 +78,11 @@ enum class TrackStatus : std::uint8_t {
   stale_encoder,  ///< the newest encoder sample is too old for t_ns
   extrapolated,   ///< t_ns lies outside the encoder history; angles extrapolated
   no_encoder,     ///< no encoder samples at all
+  /// the encoder samples' time stamps may be off by more than the live path's bounds allow
+  time_uncertain,
 };
 
-/// \brief "ok", "uncalibrated", "stale_encoder", "extrapolated", "no_encoder".
+/// \brief "ok", "uncalibrated", "stale_encoder", "extrapolated", "no_encoder", "time_uncertain".
 std::string_view track_status_name(TrackStatus status);
 /// \brief The status with that wire name, or nullopt.
 std::optional<TrackStatus> parse_track_status(std::string_view name);
