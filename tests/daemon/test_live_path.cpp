@@ -184,6 +184,119 @@ TEST(LivePath, LatestAlignmentIsTimeUncertainOnAMovingTurntable) {
   }
 }
 
+// A live path whose only error is the one a test names.
+LivePathConfig without_errors() {
+  LivePathConfig config;
+  config.errors = {};
+  return config;
+}
+
+Eigen::Matrix3d covariance_of(const TrackMessage& track) {
+  EXPECT_TRUE(track.position_cov_m2.has_value());
+  return transforms::unpack(track.position_cov_m2.value_or(std::array<double, 6>{}));
+}
+
+TEST(TrackCovariance, TheCalibrationsHeadingSwingsATrackAcrossTheLineOfSight) {
+  // Station at (-66, 300, 4.5) with heading 0, head at zero angles: the optical axis is +Y. A heading
+  // σ of 1e-4 rad swings a target 1000 m out by 0.1 m along X; X, Y, Z position σ of 0.01, 0.02,
+  // 0.03 m pass straight through.
+  LivePath live(without_errors());
+  calib::Solution solution;
+  solution.station.position_m = {-66.0, 300.0, 4.5};
+  solution.covariance = Eigen::Vector4d(1e-4, 4e-4, 9e-4, 1e-8).asDiagonal();  // a level solution
+  live.set_calibration(make_live_station("cal-1", solution));
+  live.on_sample({at_ns(0), {0.0, 0.0}});
+  live.on_sample({at_ns(1'000'000), {0.0, 0.0}});
+  const TrackMessage track = live.convert(pose_on_axis(500'000, 1000.0));
+  const Eigen::Matrix3d c = covariance_of(track);
+  EXPECT_NEAR(c(0, 0), 1e-4 + 0.01, 1e-12);
+  EXPECT_NEAR(c(1, 1), 4e-4, 1e-12);
+  EXPECT_NEAR(c(2, 2), 9e-4, 1e-12);
+  EXPECT_NEAR(c(0, 1), 0.0, 1e-12);
+  ASSERT_TRUE(track.position_sigma_m.has_value());
+  EXPECT_NEAR((*track.position_sigma_m)[0], std::sqrt(0.0101), 1e-12);
+  EXPECT_NEAR((*track.position_sigma_m)[2], 0.03, 1e-12);
+}
+
+TEST(TrackCovariance, APoseCovarianceIsRotatedIntoTheField) {
+  // At zero angles and heading 0: x_C is +X, y_C is −Z, z_C is +Y. So xx, yy, zz of 1, 4, 9 in C
+  // are 1, 9, 4 in G, and a C correlation of x with y (0.5) is one of X with −Z.
+  LivePath live(without_errors());
+  live.set_calibration(calibration("cal-1", 0.0));
+  live.on_sample({at_ns(0), {0.0, 0.0}});
+  live.on_sample({at_ns(1'000'000), {0.0, 0.0}});
+  PoseMessage pose = pose_on_axis(500'000, 200.0);
+  pose.position_cov_m2 = std::array<double, 6>{1, 0.5, 0, 4, 0, 9};
+  const Eigen::Matrix3d c = covariance_of(live.convert(pose));
+  EXPECT_NEAR(c(0, 0), 1.0, 1e-12);
+  EXPECT_NEAR(c(1, 1), 9.0, 1e-12);
+  EXPECT_NEAR(c(2, 2), 4.0, 1e-12);
+  EXPECT_NEAR(c(0, 2), -0.5, 1e-12);
+  // Without one, the configured model: 30 µrad across, 0.1 % of range along the axis.
+  LivePathConfig config = without_errors();
+  config.errors.pose_lateral_sigma_rad = 30e-6;
+  config.errors.pose_depth_sigma_fraction = 0.001;
+  LivePath modelled(config);
+  modelled.set_calibration(calibration("cal-1", 0.0));
+  modelled.on_sample({at_ns(0), {0.0, 0.0}});
+  modelled.on_sample({at_ns(1'000'000), {0.0, 0.0}});
+  const Eigen::Matrix3d m = covariance_of(modelled.convert(pose_on_axis(500'000, 2000.0)));
+  EXPECT_NEAR(m(0, 0), 0.06 * 0.06, 1e-12);
+  EXPECT_NEAR(m(2, 2), 0.06 * 0.06, 1e-12);
+  EXPECT_NEAR(m(1, 1), 4.0, 1e-12);
+}
+
+TEST(TrackCovariance, EncoderNoiseTimeAndCountEnterThroughTheAngles) {
+  // 10 arcsec of reading noise, half-way between two samples: (0.5² + 0.5²)·σ² per axis; at 1000 m
+  // an azimuth error moves the target along X, an elevation error along Z.
+  LivePathConfig config = without_errors();
+  config.errors.encoder_sigma_rad = transforms::arcsec_to_rad(10.0);
+  LivePath live(config);
+  live.set_calibration(calibration("cal-1", 0.0));
+  live.on_sample({at_ns(0), {0.0, 0.0}});
+  live.on_sample({at_ns(1'000'000), {0.0, 0.0}});
+  const double sigma_m = 1000.0 * transforms::arcsec_to_rad(10.0);
+  const Eigen::Matrix3d c = covariance_of(live.convert(pose_on_axis(500'000, 1000.0)));
+  EXPECT_NEAR(c(0, 0), 0.5 * sigma_m * sigma_m, 1e-12);
+  EXPECT_NEAR(c(2, 2), 0.5 * sigma_m * sigma_m, 1e-12);
+  EXPECT_NEAR(c(1, 1), 0.0, 1e-12);
+
+  // A Pelco-D count of 0.01° on a head standing still: q²/12 whatever the interpolation.
+  LivePath pelco(without_errors());
+  pelco.set_encoder_quantum(deg_to_rad(0.01));
+  pelco.set_calibration(calibration("cal-1", 0.0));
+  pelco.on_sample({at_ns(0), {0.0, 0.0}});
+  pelco.on_sample({at_ns(50'000'000), {0.0, 0.0}});
+  const double q_m = 1000.0 * deg_to_rad(0.01);
+  EXPECT_NEAR(covariance_of(pelco.convert(pose_on_axis(25'000'000, 1000.0)))(0, 0), q_m * q_m / 12.0, 1e-12);
+
+  // A time stamp good to ±u (uniform: σ = u/√3) on a 20°/s azimuth slew.
+  LivePath timed(without_errors());
+  timed.set_calibration(calibration("cal-1", 0.0));
+  slew_with_uncertainty(timed, 100us);
+  const TrackMessage track = timed.convert(pose_on_axis(150'500'000, 1000.0));
+  // An azimuth turn moves the target by its horizontal distance, 1000 m × cos(3°) at elevation 3°.
+  const double along_m = 1000.0 * std::cos(deg_to_rad(3.0)) * deg_to_rad(20.0) * 100e-6 / std::sqrt(3.0);
+  const Eigen::Matrix3d t = covariance_of(track);
+  EXPECT_NEAR(t(0, 0) + t(1, 1) + t(2, 2), along_m * along_m, along_m * along_m * 1e-6);
+}
+
+TEST(TrackCovariance, NoEncoderNoCovarianceAndALevelSolutionHasNoTiltTerms) {
+  LivePath live({});
+  EXPECT_FALSE(live.convert(pose_on_axis(0, 10)).position_cov_m2.has_value());
+
+  calib::Solution level;
+  level.covariance = Eigen::Matrix4d::Identity() * 2.0;
+  const auto station = make_live_station("cal-1", level);
+  const Eigen::Matrix4d level_part = station->covariance.topLeftCorner<4, 4>();
+  EXPECT_TRUE(level_part.isApprox(Eigen::Matrix4d::Identity() * 2.0));
+  EXPECT_EQ(station->covariance.bottomRows<3>().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(station->covariance.rightCols<3>().cwiseAbs().maxCoeff(), 0.0);
+  calib::Solution tilt;
+  tilt.covariance = Eigen::MatrixXd::Identity(7, 7) * 3.0;
+  EXPECT_EQ(make_live_station("cal-2", tilt)->covariance(6, 6), 3.0);
+}
+
 TEST(LivePath, CalibrationSwapAppliesFromTheNextTrack) {
   LivePath live({});
   live.on_sample({at_ns(0), {0.0, 0.0}});

@@ -374,19 +374,97 @@ TEST(EncodeTrack, RefusesWhatCannotBeOneValidDatagram) {
 TEST(EncodeTrack, TheLargestTrackFitsOneDatagram) {
   TrackMessage t = example_track();
   t.target = std::string(kMaxTargetBytes, '\x01');  // each byte escapes to 6
-  t.calibration = std::string(kMaxCalibrationIdBytes, '\x02');
+  t.calibration = std::string(kMaxCalibrationIdBytes, 'c');
   t.seq = t.source_seq = std::numeric_limits<std::uint64_t>::max();
   t.t_ns = std::numeric_limits<std::int64_t>::min();
-  t.position_m = {-2.2250738585072014e-308, -2.2250738585072014e-308, -2.2250738585072014e-308};
-  t.orientation_wxyz = std::array<double, 4>{-0.12345678901234568, -0.12345678901234568, -0.12345678901234568,
-                                             -0.12345678901234568};
-  t.azimuth_deg = t.elevation_deg = t.encoder_age_ms = -2.2250738585072014e-308;
+  const double longest = -2.2250738585072014e-308;  // 24 characters, the longest a double prints
+  t.position_m = {longest, longest, longest};
+  t.position_cov_m2 = std::array<double, 6>{longest, longest, longest, longest, longest, longest};
+  t.position_sigma_m = std::array<double, 3>{longest, longest, longest};
+  t.orientation_wxyz = std::array<double, 4>{longest, longest, longest, longest};
+  t.azimuth_deg = t.elevation_deg = t.encoder_age_ms = longest;
+  t.status = TrackStatus::time_uncertain;  // the longest status name
   const auto datagram = encode_track(t);
   ASSERT_TRUE(datagram) << datagram.error().detail;
   EXPECT_LE(datagram.value().size(), kMaxTrackBytes);
-  const auto back = decode_track(datagram.value());
+  // Every number at its longest, the target escaped throughout: 1208 bytes, 192 to spare.
+  EXPECT_EQ(datagram.value().size(), 1208u) << datagram.value();
+
+  // The same size with a covariance the decoder takes (negative variances it refuses).
+  const double tiny = 2.2250738585072014e-308;
+  t.position_cov_m2 = std::array<double, 6>{tiny, 0.0, 0.0, tiny, 0.0, tiny};
+  t.position_sigma_m = std::array<double, 3>{tiny, tiny, tiny};
+  const auto back = decode_track(encode_track(t).value());
   ASSERT_TRUE(back) << back.error().detail;
   EXPECT_EQ(back.value().target, t.target);
+  EXPECT_EQ(back.value().position_cov_m2, t.position_cov_m2);
+}
+
+TEST(EncodeTrack, RefusesACalibrationIdThatWouldNeedEscaping) {
+  auto t = example_track();
+  t.calibration = "cal\"x";
+  EXPECT_EQ(encode_track(t).error().detail, "calibration: a character that would need escaping");
+  t.calibration = "cal\x01";
+  EXPECT_EQ(encode_track(t).error().reason, DropReason::bad_value);
+}
+
+TEST(TrackCovariance, RoundTripsAndMustComeWithItsSigma) {
+  auto t = example_track();
+  t.position_cov_m2 = std::array<double, 6>{0.04, 0.01, -0.002, 0.09, 0.0, 2.25};
+  t.position_sigma_m = std::array<double, 3>{0.2, 0.3, 1.5};
+  const std::string datagram = encode_track(t).value();
+  EXPECT_NE(datagram.find(
+                "\"position_cov_m2\":[0.04,0.01,-0.002,0.09,0.0,2.25],\"position_sigma_m\":[0.2,0.3,1.5]"),
+            std::string::npos)
+      << datagram;
+  const auto back = decode_track(datagram);
+  ASSERT_TRUE(back) << back.error().detail;
+  EXPECT_EQ(back.value().position_sigma_m, t.position_sigma_m);
+
+  auto half = t;
+  half.position_sigma_m.reset();
+  EXPECT_EQ(encode_track(half).error().reason, DropReason::bad_value);
+  std::string no_sigma = datagram;
+  no_sigma.erase(no_sigma.find(",\"position_sigma_m\":[0.2,0.3,1.5]"), 33);
+  const auto e = decode_track(no_sigma);
+  ASSERT_FALSE(e) << no_sigma;
+  EXPECT_EQ(e.error().detail, "position_cov_m2 and position_sigma_m: one without the other");
+}
+
+TEST(DecodePose, TakesAPositiveSemiDefiniteCovariance) {
+  const auto with = [](const char* cov) {
+    return std::string(
+               R"({"class":"POSE","target":"a","seq":1,"t_ns":5,"position_m":[0,0,100],"position_cov_m2":)") +
+           cov + "}";
+  };
+  const auto ok = decode_pose(with("[0.01,0,0,0.01,0,1]"));
+  ASSERT_TRUE(ok) << ok.error().detail;
+  EXPECT_EQ(ok.value().position_cov_m2, (std::array<double, 6>{0.01, 0, 0, 0.01, 0, 1}));
+  // Perfectly correlated x and y: singular, still a covariance.
+  EXPECT_TRUE(decode_pose(with("[1,1,0,1,0,1]")));
+  EXPECT_TRUE(decode_pose(with("[0,0,0,0,0,0]")));
+  const struct {
+    const char* cov;
+    DropReason reason;
+    const char* detail;
+  } bad[] = {
+      {"[-1,0,0,1,0,1]", DropReason::bad_value, "position_cov_m2: a variance is negative"},
+      {"[1,2,0,1,0,1]", DropReason::bad_value, "position_cov_m2: not positive semi-definite"},
+      {"[0,1,0,0,0,0]", DropReason::bad_value, "position_cov_m2: not positive semi-definite"},
+      // Pairwise fine, the whole not: correlations 0.9, 0.9 and −0.9.
+      {"[1,0.9,0.9,1,-0.9,1]", DropReason::bad_value, "position_cov_m2: not positive semi-definite"},
+      {"[1,0,0,1,0]", DropReason::bad_value, "position_cov_m2: expected 6 numbers, got 5"},
+      {"[1,0,0,1,0,1e999]", DropReason::non_finite, nullptr},
+      {"\"big\"", DropReason::wrong_type, nullptr},
+  };
+  for (const auto& b : bad) {
+    const auto e = decode_pose(with(b.cov));
+    ASSERT_FALSE(e) << b.cov;
+    EXPECT_EQ(e.error().reason, b.reason) << b.cov << ": " << e.error().detail;
+    if (b.detail != nullptr) {
+      EXPECT_EQ(e.error().detail, b.detail);
+    }
+  }
 }
 
 TEST(DecodeTrack, RejectsUnknownStatusAndOtherClasses) {

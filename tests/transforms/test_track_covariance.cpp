@@ -23,14 +23,15 @@ TEST(AngleCovariance, ReadingNoiseAveragesDownBetweenTwoSamples) {
   TrackErrorModel m;
   m.encoder_sigma_rad = 1e-4;
   // Half-way between two readings with independent errors: (0.5² + 0.5²)·σ².
-  const Eigen::Matrix2d c = angle_covariance(m, between(0.5, milliseconds(1), {0.1, 0.1}), nanoseconds(0));
+  const Eigen::Matrix2d c =
+      angle_covariance(m, between(0.5, milliseconds(1), {0.1, 0.1}), {}, nanoseconds(0));
   EXPECT_NEAR(c(0, 0), 0.5e-8, 1e-22);
   EXPECT_NEAR(c(1, 1), 0.5e-8, 1e-22);
   EXPECT_EQ(c(0, 1), 0.0);
   // On a sample, or with only one sample: σ².
-  EXPECT_NEAR(angle_covariance(m, between(0.0, milliseconds(1), {0.1, 0.1}), nanoseconds(0))(0, 0), 1e-8,
+  EXPECT_NEAR(angle_covariance(m, between(0.0, milliseconds(1), {0.1, 0.1}), {}, nanoseconds(0))(0, 0), 1e-8,
               1e-22);
-  EXPECT_NEAR(angle_covariance(m, HistoryLookup{}, nanoseconds(0))(0, 0), 1e-8, 1e-22);
+  EXPECT_NEAR(angle_covariance(m, HistoryLookup{}, {}, nanoseconds(0))(0, 0), 1e-8, 1e-22);
 }
 
 TEST(AngleCovariance, TheCountDoesNotAverageDownOnAStillHead) {
@@ -38,12 +39,13 @@ TEST(AngleCovariance, TheCountDoesNotAverageDownOnAStillHead) {
   m.quantum_rad = deg_to_rad(0.01);  // Pelco-D
   const double count = m.quantum_rad * m.quantum_rad / 12.0;
   // Still: both readings round to the same count, the rounding error is one and the same.
-  const Eigen::Matrix2d still = angle_covariance(m, between(0.5, milliseconds(50), {0, 0}), nanoseconds(0));
+  const Eigen::Matrix2d still =
+      angle_covariance(m, between(0.5, milliseconds(50), {0, 0}), {}, nanoseconds(0));
   EXPECT_NEAR(still(0, 0), count, count * 1e-12);
   // Azimuth turning 1 °/s, 0.05° per 50 ms sample, five counts: the two rounding errors are
   // independent and halve; elevation still.
   const Eigen::Matrix2d moving =
-      angle_covariance(m, between(0.5, milliseconds(50), {deg_to_rad(1.0), 0}), nanoseconds(0));
+      angle_covariance(m, between(0.5, milliseconds(50), {deg_to_rad(1.0), 0}), {}, nanoseconds(0));
   EXPECT_NEAR(moving(0, 0), 0.5 * count, count * 1e-12);
   EXPECT_NEAR(moving(1, 1), count, count * 1e-12);
 }
@@ -52,18 +54,20 @@ TEST(AngleCovariance, CurvatureOfTheInterpolationIsBoundedByTheAcceleration) {
   TrackErrorModel m;
   m.max_acceleration_rad_s2 = 2.0;
   // δ = α·f(1 − f)·Δt²/2 = 2·0.25·0.01/2 = 2.5e-3 rad at the middle of a 100 ms span; variance δ²/3.
-  const Eigen::Matrix2d c = angle_covariance(m, between(0.5, milliseconds(100), {0, 0}), nanoseconds(0));
+  const Eigen::Matrix2d c = angle_covariance(m, between(0.5, milliseconds(100), {0, 0}), {}, nanoseconds(0));
   EXPECT_NEAR(c(0, 0), 2.5e-3 * 2.5e-3 / 3.0, 1e-15);
   // Extrapolated half a span past the newest: f = 1.5, |f(1 − f)| = 0.75.
-  const Eigen::Matrix2d e = angle_covariance(m, between(1.5, milliseconds(100), {0, 0}), nanoseconds(0));
+  const Eigen::Matrix2d e = angle_covariance(m, between(1.5, milliseconds(100), {0, 0}), {}, nanoseconds(0));
   EXPECT_NEAR(e(1, 1), 7.5e-3 * 7.5e-3 / 3.0, 1e-15);
 }
 
 TEST(AngleCovariance, TimeErrorMovesBothAxesTogether) {
   const TrackErrorModel m;
-  // 0.2 rad/s in azimuth, −0.1 rad/s in elevation, 1 ms of timing 1σ: the angle errors are the rates
-  // times one and the same time error, fully correlated.
-  const Eigen::Matrix2d c = angle_covariance(m, between(0.3, milliseconds(1), {0.2, -0.1}), milliseconds(1));
+  // Turning 0.2 rad/s in azimuth, −0.1 rad/s in elevation, 1 ms of timing 1σ: the angle errors are
+  // the rates times one and the same time error, fully correlated. (The two samples' own rate is
+  // noise-prone and plays no part.)
+  const Eigen::Matrix2d c =
+      angle_covariance(m, between(0.3, milliseconds(1), {5.0, 5.0}), {0.2, -0.1}, milliseconds(1));
   EXPECT_NEAR(c(0, 0), 4e-8, 1e-20);
   EXPECT_NEAR(c(1, 1), 1e-8, 1e-20);
   EXPECT_NEAR(c(0, 1), -2e-8, 1e-20);
@@ -76,7 +80,7 @@ TEST(AngleCovariance, AStaleLookupCarriesTheMotionSinceTheNewestSample) {
   l.status = HistoryStatus::stale;
   l.age = milliseconds(100);
   // Held at the newest sample for 100 ms while turning 0.5 rad/s: 0.05 rad.
-  EXPECT_NEAR(angle_covariance(m, l, nanoseconds(0))(0, 0), 0.05 * 0.05, 1e-15);
+  EXPECT_NEAR(angle_covariance(m, l, {0.5, 0}, nanoseconds(0))(0, 0), 0.05 * 0.05, 1e-15);
 }
 
 TEST(PoseCovariance, LateralAsAnAngleDepthAsAFractionOfRange) {

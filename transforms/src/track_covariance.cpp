@@ -17,7 +17,7 @@ PackedCovariance pack(const Eigen::Matrix3d& m) {
           m(1, 1), 0.5 * (m(1, 2) + m(2, 1)), m(2, 2)};
 }
 
-Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLookup& lookup,
+Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLookup& lookup, AzEl rate,
                                  std::chrono::nanoseconds time_sigma) {
   const double span_s = std::chrono::duration<double>(lookup.span).count();
   const double f = lookup.fraction;
@@ -29,20 +29,21 @@ Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLook
   // most α; taken as uniform within that bound (variance δ²/3).
   const double curvature = model.max_acceleration_rad_s2 * std::abs(f * (1.0 - f)) * span_s * span_s / 2.0;
 
-  const Eigen::Vector2d rate(lookup.rate.azimuth_rad, lookup.rate.elevation_rad);
+  const Eigen::Vector2d step(lookup.rate.azimuth_rad * span_s, lookup.rate.elevation_rad * span_s);
   Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
   for (int axis = 0; axis < 2; ++axis) {
     // Two readings less than a count apart mostly round to the same count, and their rounding errors
     // are then one and the same: interpolating does not average them down.
-    const bool moved_a_count = span_s > 0.0 && std::abs(rate(axis)) * span_s >= model.quantum_rad;
+    const bool moved_a_count = span_s > 0.0 && std::abs(step(axis)) >= model.quantum_rad;
     c(axis, axis) = noise + count * (moved_a_count ? independent : 1.0) + curvature * curvature / 3.0;
   }
+  const Eigen::Vector2d turning(rate.azimuth_rad, rate.elevation_rad);
   const double time_s = std::chrono::duration<double>(time_sigma).count();
-  c += rate * rate.transpose() * (time_s * time_s);
+  c += turning * turning.transpose() * (time_s * time_s);
   if (lookup.status == HistoryStatus::stale) {
     // Held at the newest sample while the head went on turning for `age`.
     const double age_s = std::chrono::duration<double>(lookup.age).count();
-    c += rate * rate.transpose() * (age_s * age_s);
+    c += turning * turning.transpose() * (age_s * age_s);
   }
   return c;
 }

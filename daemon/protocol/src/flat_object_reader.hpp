@@ -24,7 +24,7 @@ enum class FieldKind : std::uint8_t {
   int64,    ///< exact, -2^63..2^63-1
   number,   ///< any JSON number, as a double
   boolean,  ///< true or false
-  numbers,  ///< an array of exactly `size` numbers (size <= 4)
+  numbers,  ///< an array of exactly `size` numbers (size <= 6)
 };
 
 struct FieldSpec {
@@ -40,7 +40,7 @@ struct FieldValue {
   std::uint64_t u64 = 0;
   std::int64_t i64 = 0;
   bool flag = false;
-  std::array<double, 4> numbers{};  // `number` uses numbers[0]
+  std::array<double, 6> numbers{};  // `number` uses numbers[0]
 };
 
 /// \brief Reads \p datagram as an object of class \p expected_class; fills values[i] for specs[i].

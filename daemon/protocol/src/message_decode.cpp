@@ -1,5 +1,6 @@
 // Decoders of the §2 datagrams (messages.hpp): each one a schema for the flat-object reader plus the
 // checks JSON types cannot express (non-empty target, non-zero quaternion, known status).
+#include <algorithm>
 #include <cmath>
 
 #include "fieldtrack/protocol/messages.hpp"
@@ -28,6 +29,27 @@ WireResult<std::array<double, 4>> unit_quaternion(const std::array<double, 4>& q
   if (!(norm > 1e-150) || !std::isfinite(norm))
     return bad_value(std::string(name) + ": quaternion norm must be finite and non-zero");
   return std::array<double, 4>{q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm};
+}
+
+// A covariance as the wire packs it (xx, xy, xz, yy, yz, zz) that is a covariance: non-negative
+// variances and every principal minor non-negative (positive semi-definite), up to rounding.
+std::optional<WireError> check_covariance(const std::array<double, 6>& c, std::string_view name) {
+  const double xx = c[0], xy = c[1], xz = c[2], yy = c[3], yz = c[4], zz = c[5];
+  if (xx < 0 || yy < 0 || zz < 0) return bad_value(std::string(name) + ": a variance is negative");
+  const double scale = std::max({xx, yy, zz});
+  if (scale == 0) {
+    if (xy != 0 || xz != 0 || yz != 0) return bad_value(std::string(name) + ": not positive semi-definite");
+    return std::nullopt;
+  }
+  // Minors of the matrix scaled to a largest variance of 1; 1e-9 absorbs the rounding of a
+  // correlation of ±1 written in decimal.
+  const double a = xx / scale, b = xy / scale, d = xz / scale, e = yy / scale, f = yz / scale, g = zz / scale;
+  const double tolerance = 1e-9;
+  const double minor_xy = a * e - b * b, minor_xz = a * g - d * d, minor_yz = e * g - f * f;
+  const double det = a * (e * g - f * f) - b * (b * g - f * d) + d * (b * f - e * d);
+  if (minor_xy < -tolerance || minor_xz < -tolerance || minor_yz < -tolerance || det < -tolerance)
+    return bad_value(std::string(name) + ": not positive semi-definite");
+  return std::nullopt;
 }
 
 template <std::size_t N>
@@ -94,6 +116,7 @@ WireResult<PoseMessage> decode_pose(std::string_view datagram) {
       {"t_ns", FieldKind::int64, true},
       {"position_m", FieldKind::numbers, true, 3},
       {"orientation_wxyz", FieldKind::numbers, false, 4},
+      {"position_cov_m2", FieldKind::numbers, false, 6},
   };
   std::array<FieldValue, std::size(kSpecs)> v;
   if (auto error = wire::read_flat_object(datagram, "POSE", kSpecs, v)) return std::move(*error);
@@ -108,6 +131,11 @@ WireResult<PoseMessage> decode_pose(std::string_view datagram) {
     auto q = unit_quaternion(take<4>(v[4]), "orientation_wxyz");
     if (!q) return q.error();
     pose.orientation_wxyz = q.value();
+  }
+  if (v[5].present) {
+    const auto c = take<6>(v[5]);
+    if (auto error = check_covariance(c, "position_cov_m2")) return std::move(*error);
+    pose.position_cov_m2 = c;
   }
   return pose;
 }
@@ -125,6 +153,8 @@ WireResult<TrackMessage> decode_track(std::string_view datagram) {
       {"encoder_age_ms", FieldKind::number, true},
       {"calibration", FieldKind::string, true, kMaxCalibrationIdBytes},
       {"status", FieldKind::string, true, 32},
+      {"position_cov_m2", FieldKind::numbers, false, 6},
+      {"position_sigma_m", FieldKind::numbers, false, 3},
   };
   std::array<FieldValue, std::size(kSpecs)> v;
   if (auto error = wire::read_flat_object(datagram, "TRACK", kSpecs, v)) return std::move(*error);
@@ -144,6 +174,14 @@ WireResult<TrackMessage> decode_track(std::string_view datagram) {
   track.encoder_age_ms = v[8].numbers[0];
   track.calibration = std::move(v[9].text);
   track.status = *status;
+  if (v[11].present != v[12].present)
+    return bad_value("position_cov_m2 and position_sigma_m: one without the other");
+  if (v[11].present) {
+    const auto c = take<6>(v[11]);
+    if (auto error = check_covariance(c, "position_cov_m2")) return std::move(*error);
+    track.position_cov_m2 = c;
+    track.position_sigma_m = take<3>(v[12]);
+  }
   return track;
 }
 

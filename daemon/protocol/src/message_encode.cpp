@@ -60,6 +60,12 @@ void TrackTemplate::assemble(std::uint64_t seq, std::string& out) const {
 std::optional<WireError> encode_track_template(const TrackMessage& track, TrackTemplate& out) {
   if (auto e = check_string("target", track.target, kMaxTargetBytes, true)) return e;
   if (auto e = check_string("calibration", track.calibration, kMaxCalibrationIdBytes, false)) return e;
+  for (const char c : track.calibration) {
+    if (c < 0x20 || c > 0x7e || c == '"' || c == '\\')
+      return WireError{DropReason::bad_value, "calibration: a character that would need escaping"};
+  }
+  if (track.position_cov_m2.has_value() != track.position_sigma_m.has_value())
+    return WireError{DropReason::bad_value, "position_cov_m2 and position_sigma_m: one without the other"};
 
   out.head.clear();
   JsonWriter h(out.head);
@@ -78,6 +84,10 @@ std::optional<WireError> encode_track_template(const TrackMessage& track, TrackT
   w.key("t_ns");
   w.integer(track.t_ns);
   if (auto e = numbers(w, "position_m", track.position_m)) return e;
+  if (track.position_cov_m2) {
+    if (auto e = numbers(w, "position_cov_m2", *track.position_cov_m2)) return e;
+    if (auto e = numbers(w, "position_sigma_m", *track.position_sigma_m)) return e;
+  }
   if (track.orientation_wxyz) {
     if (auto e = numbers(w, "orientation_wxyz", *track.orientation_wxyz)) return e;
   }
@@ -119,6 +129,9 @@ WireResult<std::string> encode_pose(const PoseMessage& pose) {
   w.key("t_ns");
   w.integer(pose.t_ns);
   if (auto e = numbers(w, "position_m", pose.position_m)) return std::move(*e);
+  if (pose.position_cov_m2) {
+    if (auto e = numbers(w, "position_cov_m2", *pose.position_cov_m2)) return std::move(*e);
+  }
   if (pose.orientation_wxyz) {
     if (auto e = numbers(w, "orientation_wxyz", *pose.orientation_wxyz)) return std::move(*e);
   }

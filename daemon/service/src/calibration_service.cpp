@@ -316,8 +316,7 @@ void CalibrationService::make_live(StoredCalibration stored, std::string_view ho
                transforms::rad_to_deg(s.sigma.heading_rad));
   live_ = std::move(stored);
   load_problem_.clear();
-  install_(
-      std::make_shared<const LiveStation>(LiveStation{live_->record.id, live_->record.solution.station}));
+  install_(make_live_station(live_->record.id, live_->record.solution));
 }
 
 std::optional<LiveCalibration> CalibrationService::live_calibration() const {

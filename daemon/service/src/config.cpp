@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "fieldtrack/protocol/json_fields.hpp"
+#include "fieldtrack/transforms/angles.hpp"
 
 namespace fieldtrack::daemon {
 
@@ -298,6 +299,10 @@ Fields<LivePathConfig> live_fields() {
        }},
       {"history_samples",
        [](const Json& v, const std::string& p, L& c) { c.history_capacity = integer<std::size_t>(v, p); }},
+      {"max_angular_acceleration_deg_s2",
+       [](const Json& v, const std::string& p, L& c) {
+         c.errors.max_acceleration_rad_s2 = transforms::deg_to_rad(json::expect_number(v, p));
+       }},
   };
 }
 
@@ -333,6 +338,15 @@ Fields<LivePathConfig> camera_fields() {
                                  json::expect_number(v[1], json::index(p, 1)),
                                  json::expect_number(v[2], json::index(p, 2)));
          c.T_E_C = {c.T_E_C.rotation(), t};
+       }},
+      // The vision system's errors when a POSE brings no covariance (docs/config.md).
+      {"lateral_sigma_urad",
+       [](const Json& v, const std::string& p, L& c) {
+         c.errors.pose_lateral_sigma_rad = json::expect_number(v, p) * 1e-6;
+       }},
+      {"depth_sigma_percent",
+       [](const Json& v, const std::string& p, L& c) {
+         c.errors.pose_depth_sigma_fraction = json::expect_number(v, p) / 100.0;
        }},
   };
 }

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -167,6 +168,8 @@ void Daemon::stop() {
 void Daemon::on_sample(const drivers::Sample& sample) {
   const transforms::TimedAngles timed{sample.host_time, sample.angles};
   live_.set_time_uncertainty(sample.time_uncertainty);
+  const drivers::Capabilities caps = driver_.capabilities();  // FLIR learns its count after connecting
+  live_.set_encoder_quantum(std::max(caps.azimuth_resolution_rad, caps.elevation_resolution_rad));
   live_.on_sample(timed);
   calibration_.on_sample(timed);
 }

@@ -1,10 +1,12 @@
 // POSE -> TRACK: T_G_P = T_G_R * T_R_E(angles at t_ns) * T_E_C * T_C_P.
 #include "live_path.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "fieldtrack/transforms/angles.hpp"
+#include "fieldtrack/transforms/track_covariance.hpp"
 
 namespace fieldtrack::daemon {
 
@@ -38,12 +40,11 @@ TrackStatus status_of(transforms::HistoryStatus history, bool calibrated, bool t
   return time_uncertain ? TrackStatus::time_uncertain : TrackStatus::ok;
 }
 
-// The turntable's angular rate at t in deg/s, from the angles at t and 50 ms before (long enough
-// that encoder noise does not pass for motion). Both axes together: small turns of the azimuth
-// and elevation axes, which are perpendicular, turn the camera by their root sum square. Zero when
-// the history cannot say (then only the plain time bound judges).
-double angular_rate_deg_s(const transforms::EncoderHistory& history, transforms::UnixTime t,
-                          const transforms::HistoryLimits& limits) {
+// The turntable's angular rate at t in rad/s per axis, from the angles at t and 50 ms before (long
+// enough that encoder noise does not pass for motion). Zero when the history cannot say (then only
+// the plain time bound judges the time, and no motion enters the covariance).
+transforms::AzEl turning_rate(const transforms::EncoderHistory& history, transforms::UnixTime t,
+                              const transforms::HistoryLimits& limits) {
   constexpr auto kSpan = std::chrono::milliseconds(50);
   const auto usable = [](const transforms::HistoryLookup& l) {
     return l.status == transforms::HistoryStatus::interpolated ||
@@ -51,10 +52,16 @@ double angular_rate_deg_s(const transforms::EncoderHistory& history, transforms:
   };
   const transforms::HistoryLookup before = history.at(t - kSpan, limits);
   const transforms::HistoryLookup now = history.at(t, limits);
-  if (!usable(before) || !usable(now)) return 0.0;
-  const double d_az = transforms::wrap_pi(now.angles.azimuth_rad - before.angles.azimuth_rad);
-  const double d_el = now.angles.elevation_rad - before.angles.elevation_rad;
-  return transforms::rad_to_deg(std::hypot(d_az, d_el)) / std::chrono::duration<double>(kSpan).count();
+  if (!usable(before) || !usable(now)) return {};
+  const double span_s = std::chrono::duration<double>(kSpan).count();
+  return {transforms::wrap_pi(now.angles.azimuth_rad - before.angles.azimuth_rad) / span_s,
+          (now.angles.elevation_rad - before.angles.elevation_rad) / span_s};
+}
+
+// Small turns of the azimuth and elevation axes, which are perpendicular, turn the camera by their
+// root sum square.
+double turning_deg_s(transforms::AzEl rate) {
+  return transforms::rad_to_deg(std::hypot(rate.azimuth_rad, rate.elevation_rad));
 }
 
 transforms::RigidTransform pose_in_camera(const PoseMessage& pose) {
@@ -64,9 +71,36 @@ transforms::RigidTransform pose_in_camera(const PoseMessage& pose) {
   return transforms::RigidTransform::from_quaternion(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), p_C);
 }
 
+// A figure of the error model: finite and within [0, hi], else `<key>: expected 0..hi, got value`.
+std::optional<std::string> check_figure(const char* key, double value, double hi) {
+  if (value >= 0.0 && value <= hi) return std::nullopt;
+  std::ostringstream s;
+  s << key << ": expected 0.." << hi << ", got " << value;
+  return s.str();
+}
+
 }  // namespace
 
+transforms::TrackErrorModel default_track_errors() {
+  transforms::TrackErrorModel m;
+  m.encoder_sigma_rad = transforms::arcsec_to_rad(3.6);
+  m.max_acceleration_rad_s2 = transforms::deg_to_rad(90.0);
+  m.pose_lateral_sigma_rad = 30e-6;
+  m.pose_depth_sigma_fraction = 0.001;
+  return m;
+}
+
 std::optional<std::string> LivePathConfig::validate() const {
+  if (auto e = check_figure("device.encoder_sigma_arcsec",
+                            transforms::rad_to_arcsec(errors.encoder_sigma_rad), 3600.0))
+    return e;
+  if (auto e = check_figure("live.max_angular_acceleration_deg_s2",
+                            transforms::rad_to_deg(errors.max_acceleration_rad_s2), 100'000.0))
+    return e;
+  if (auto e = check_figure("camera.lateral_sigma_urad", errors.pose_lateral_sigma_rad * 1e6, 100'000.0))
+    return e;
+  if (auto e = check_figure("camera.depth_sigma_percent", errors.pose_depth_sigma_fraction * 100.0, 100.0))
+    return e;
   if (auto e = check_ms("live.max_extrapolation_ms", limits.max_extrapolation, 0, 1000)) return e;
   if (auto e = check_ms("live.max_gap_ms", limits.max_gap, 1, 60'000)) return e;
   if (auto e = check_ms("live.max_time_uncertainty_ms", max_time_uncertainty, 0, 1000)) return e;
@@ -88,8 +122,24 @@ std::optional<std::string> LivePathConfig::validate() const {
   return std::nullopt;
 }
 
+std::shared_ptr<const LiveStation> make_live_station(std::string id, const calib::Solution& solution) {
+  static_assert(transforms::kStationParams == calib::kTiltParams && calib::kX == 0 && calib::kHeading == 3 &&
+                    calib::kTiltX == 4 && calib::kTiltY == 5 && calib::kElevationIndex == 6,
+                "a station parameter's index is the same in the solver and in the chain's Jacobian");
+  auto live = std::make_shared<LiveStation>();
+  live->id = std::move(id);
+  live->station = solution.station;
+  const Eigen::Index n = std::min<Eigen::Index>(solution.covariance.rows(), transforms::kStationParams);
+  if (solution.covariance.cols() == solution.covariance.rows())
+    live->covariance.topLeftCorner(n, n) = solution.covariance.topLeftCorner(n, n);
+  return live;
+}
+
 LivePath::LivePath(const LivePathConfig& config)
-    : config_(config), history_(config.history_capacity), uncertainty_(config.history_capacity) {
+    : config_(config),
+      history_(config.history_capacity),
+      uncertainty_(config.history_capacity),
+      errors_(config.errors) {
   chain_.T_E_C = config_.T_E_C;
   set_calibration(nullptr);
 }
@@ -107,8 +157,13 @@ void LivePath::set_time_uncertainty(std::optional<std::chrono::nanoseconds> unce
   next_uncertainty_ = uncertainty.value_or(std::chrono::nanoseconds{0});
 }
 
+void LivePath::set_encoder_quantum(double quantum_rad) {
+  errors_.quantum_rad = quantum_rad;
+}
+
 void LivePath::set_calibration(std::shared_ptr<const LiveStation> calibration) {
   calibration_ = std::move(calibration);
+  station_covariance_ = calibration_ ? calibration_->covariance : StationCovariance::Zero();
   // Uncalibrated tracks are given in R: the identity station.
   chain_.station = calibration_ ? calibration_->station : transforms::StationPose{};
   chain_.refresh();
@@ -122,14 +177,15 @@ TrackMessage LivePath::convert(const PoseMessage& pose) {
   std::chrono::nanoseconds uncertainty = uncertainty_.at(t);
   std::chrono::nanoseconds misalignment{0};
   if (config_.alignment == TimeAlignment::latest && !history_.empty()) {
-    lookup.angles = history_.newest().angles;  // status and age still say how t_ns relates to it
+    lookup.angles = history_.newest().angles;   // status and age still say how t_ns relates to it
+    lookup.span = std::chrono::nanoseconds{0};  // one reading, not two interpolated
     uncertainty = uncertainty_.at(history_.newest().time);
     misalignment = std::chrono::abs(t - history_.newest().time);
   }
+  const transforms::AzEl rate = turning_rate(history_, t, config_.limits);
   const double time_error_s = std::chrono::duration<double>(uncertainty + misalignment).count();
-  const bool time_uncertain =
-      uncertainty > config_.max_time_uncertainty ||
-      angular_rate_deg_s(history_, t, config_.limits) * time_error_s > config_.max_time_error_deg;
+  const bool time_uncertain = uncertainty > config_.max_time_uncertainty ||
+                              turning_deg_s(rate) * time_error_s > config_.max_time_error_deg;
   const transforms::RigidTransform T_G_P = chain_.T_G_P(lookup.angles, pose_in_camera(pose));
 
   TrackMessage track;
@@ -148,6 +204,23 @@ TrackMessage LivePath::convert(const PoseMessage& pose) {
   track.encoder_age_ms = std::chrono::duration<double, std::milli>(lookup.age).count();
   if (calibration_) track.calibration = calibration_->id;
   track.status = status_of(lookup.status, calibration_ != nullptr, time_uncertain);
+  if (lookup.status != transforms::HistoryStatus::empty) {
+    // The clock's uncertainty is a bound: uniform within it, σ = u/√3. Under "latest" the angles are
+    // from the wrong instant by `misalignment` exactly, which moves them by rate × misalignment.
+    const double u_s = std::chrono::duration<double>(uncertainty).count();
+    const double m_s = std::chrono::duration<double>(misalignment).count();
+    const auto time_sigma = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(std::sqrt(u_s * u_s / 3.0 + m_s * m_s)));
+    const Eigen::Vector3d p_C(pose.position_m[0], pose.position_m[1], pose.position_m[2]);
+    const Eigen::Matrix3d camera = pose.position_cov_m2 ? transforms::unpack(*pose.position_cov_m2)
+                                                        : transforms::pose_covariance(errors_, p_C);
+    const Eigen::Matrix3d c = transforms::position_covariance(
+        transforms::point_jacobians(chain_, lookup.angles, p_C), station_covariance_,
+        transforms::angle_covariance(errors_, lookup, rate, time_sigma), camera);
+    track.position_cov_m2 = transforms::pack(c);
+    track.position_sigma_m =
+        std::array<double, 3>{std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2))};
+  }
   ++counters_.tracks;
   ++counters_.tracks_by_status[static_cast<std::size_t>(track.status)];
   return track;

@@ -9,18 +9,29 @@
 #include <optional>
 #include <string>
 
+#include "fieldtrack/calib/problem.hpp"
 #include "fieldtrack/protocol/messages.hpp"
 #include "fieldtrack/transforms/chain.hpp"
+#include "fieldtrack/transforms/chain_jacobian.hpp"
 #include "fieldtrack/transforms/encoder_history.hpp"
+#include "fieldtrack/transforms/track_covariance.hpp"
 #include "sample_uncertainty.hpp"
 
 namespace fieldtrack::daemon {
+
+using StationCovariance = Eigen::Matrix<double, transforms::kStationParams, transforms::kStationParams>;
 
 /// The calibration the live path converts with: immutable once published.
 struct LiveStation {
   std::string id;
   transforms::StationPose station;
+  /// The solution's covariance in the order of transforms::kStationParams; zero rows and columns
+  /// for the parameters the model did not solve (the tilt terms of a level solution).
+  StationCovariance covariance = StationCovariance::Zero();
 };
+
+/// \brief The live form of a solved calibration.
+std::shared_ptr<const LiveStation> make_live_station(std::string id, const calib::Solution& solution);
 
 /// Which encoder angles a POSE is converted with.
 enum class TimeAlignment {
@@ -28,6 +39,10 @@ enum class TimeAlignment {
   latest,       ///< the newest sample whatever t_ns says: lags a moving turntable by the vision latency;
                 ///< for a vision system whose t_ns cannot be trusted, and to measure what alignment buys
 };
+
+/// \brief The error model's defaults (docs/config.md): 3.6″ of encoder noise, 90 °/s² of angular
+/// acceleration, a vision system good to 30 µrad across and 0.1 % of range along its axis.
+transforms::TrackErrorModel default_track_errors();
 
 struct LivePathConfig {
   transforms::HistoryLimits limits;  // extrapolation bound, gap length
@@ -40,6 +55,9 @@ struct LivePathConfig {
   /// So is one whose samples' time uncertainty alone exceeds this, whatever the rate
   /// (live.max_time_uncertainty_ms).
   std::chrono::nanoseconds max_time_uncertainty{std::chrono::milliseconds(2)};
+  /// The errors behind each TRACK's covariance that the calibration does not carry (the encoder's
+  /// count comes from the driver: LivePath::set_encoder_quantum).
+  transforms::TrackErrorModel errors = default_track_errors();
 
   /// \brief nullopt when valid, else `<key>: expected RANGE, got VALUE`, named by the config keys
   /// (`live.max_gap_ms`, `camera.lever_arm_m[2]`) that fill this struct.
@@ -65,6 +83,10 @@ class LivePath {
   /// nullopt: the driver cannot say, and only the alignment itself is judged.
   void set_time_uncertainty(std::optional<std::chrono::nanoseconds> uncertainty);
 
+  /// \brief The encoder's count in radians (the driver's resolution, the larger of the two axes); 0
+  /// while unknown.
+  void set_encoder_quantum(double quantum_rad);
+
   /// \brief Replaces the live calibration (nullptr: uncalibrated).
   void set_calibration(std::shared_ptr<const LiveStation> calibration);
   const std::shared_ptr<const LiveStation>& calibration() const { return calibration_; }
@@ -85,7 +107,9 @@ class LivePath {
   SampleUncertainty uncertainty_;                 // per sample, beside history_
   std::chrono::nanoseconds next_uncertainty_{0};  // for the samples to come
   std::shared_ptr<const LiveStation> calibration_;
-  transforms::FieldChain chain_;  // station of calibration_, cached T_G_R
+  transforms::FieldChain chain_;                                      // station of calibration_, cached T_G_R
+  StationCovariance station_covariance_ = StationCovariance::Zero();  // of calibration_
+  transforms::TrackErrorModel errors_;                                // config's, with the driver's count
   LivePathCounters counters_;
 };
 

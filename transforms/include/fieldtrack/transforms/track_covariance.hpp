@@ -36,11 +36,12 @@ using PackedCovariance = std::array<double, 6>;
 Eigen::Matrix3d unpack(const PackedCovariance& packed);
 PackedCovariance pack(const Eigen::Matrix3d& covariance);
 
-/// \brief The covariance of the encoder angles a lookup returned (azimuth, elevation; rad²):
-/// the readings' noise through the interpolation weights, the count, the curvature the linear
-/// interpolation misses, the motion since the newest sample when the lookup held it (stale), and
-/// \p time_sigma of the exposure time's mapping times the angular rate.
-Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLookup& lookup,
+/// \brief The covariance of the encoder angles a lookup returned (azimuth, elevation; rad²): the
+/// readings' noise through the interpolation weights, the count, the curvature the linear
+/// interpolation misses, and, with the turntable turning at \p rate (rad/s, taken over more than two
+/// samples so reading noise does not pass for motion), \p time_sigma of the exposure time's mapping
+/// and the motion since the newest sample when the lookup held it (stale).
+Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLookup& lookup, AzEl rate,
                                  std::chrono::nanoseconds time_sigma);
 
 /// \brief The default covariance of a camera-frame point (no covariance in the POSE).

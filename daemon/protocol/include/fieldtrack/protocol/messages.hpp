@@ -26,8 +26,10 @@ namespace fieldtrack::daemon {
 
 /// Bound on `target` (bytes of UTF-8), so a TRACK always fits one datagram.
 inline constexpr std::size_t kMaxTargetBytes = 64;
-/// Bound on TRACK's `calibration` id. With kMaxTargetBytes, even both strings made of control
-/// characters (6 bytes each when escaped) leave the largest TRACK under kMaxTrackBytes.
+/// Bound on TRACK's `calibration` id, whose characters are printable ASCII other than `"` and `\`
+/// (the daemon's ids are letters, digits, `.`, `_`, `-`), so it is never escaped. With
+/// kMaxTargetBytes, even a target made of control characters (6 bytes each when escaped) leaves the
+/// largest TRACK, covariance included, under kMaxTrackBytes.
 inline constexpr std::size_t kMaxCalibrationIdBytes = 64;
 /// Bound on a WATCH cookie.
 inline constexpr std::size_t kMaxCookieBytes = 64;
@@ -64,10 +66,13 @@ using WireResult = fieldtrack::Result<T, WireError>;
 
 /// POSE: the target's pose in the camera frame C, as the vision system sent it.
 struct PoseMessage {
-  std::string target;                                     ///< non-empty, at most kMaxTargetBytes
-  std::uint64_t seq = 0;                                  ///< the sender's sequence number
-  std::int64_t t_ns = 0;                                  ///< exposure time, UNIX nanoseconds
-  std::array<double, 3> position_m{};                     ///< p_C of the target, finite
+  std::string target;                  ///< non-empty, at most kMaxTargetBytes
+  std::uint64_t seq = 0;               ///< the sender's sequence number
+  std::int64_t t_ns = 0;               ///< exposure time, UNIX nanoseconds
+  std::array<double, 3> position_m{};  ///< p_C of the target, finite
+  /// The vision system's covariance of position_m (m², camera frame): xx, xy, xz, yy, yz, zz, a
+  /// positive semi-definite matrix. Absent: the daemon's default model (docs/config.md, `camera`).
+  std::optional<std::array<double, 6>> position_cov_m2;
   std::optional<std::array<double, 4>> orientation_wxyz;  ///< unit quaternion (normalised on decode)
 };
 
@@ -94,6 +99,10 @@ struct TrackMessage {
   std::uint64_t source_seq = 0;
   std::int64_t t_ns = 0;
   std::array<double, 3> position_m{};
+  /// Covariance of position_m (m², frame G, or R when uncalibrated): xx, xy, xz, yy, yz, zz; and the
+  /// square roots of its diagonal. Absent in a TRACK without a covariance (no_encoder).
+  std::optional<std::array<double, 6>> position_cov_m2;
+  std::optional<std::array<double, 3>> position_sigma_m;
   std::optional<std::array<double, 4>> orientation_wxyz;
   double azimuth_deg = 0.0;    ///< encoder azimuth interpolated at t_ns
   double elevation_deg = 0.0;  ///< encoder elevation interpolated at t_ns
