@@ -356,8 +356,14 @@ Result<Solution> solve_automatic(const Problem& problem, const PreparedProblem& 
       fmt::format("F = {:.3g} {} {:.2f}, the 95 % limit of F({}, {}); χ² level {:.1f}, tilt {:.1f}", f,
                   f > critical ? ">" : "≤", critical, extra, t.redundancy, chi2_level, t.chi2);
   if (level_fit.converged && !(f > critical)) {
-    return finish(std::move(flat),
-                  "level: tilting the turntable does not explain the sightings better (" + test + ")");
+    Result<Solution> chosen = finish(
+        std::move(flat), "level: tilting the turntable does not explain the sightings better (" + test + ")");
+    if (chosen) {
+      Solution solution = std::move(chosen).value();
+      solution.unresolved_tilt_covariance = tilted.value().covariance.block<3, 3>(kTiltX, kTiltX);
+      return solution;
+    }
+    return chosen;
   }
   return finish(std::move(tilted), "tilt: the sightings show the turntable is not level (" + test + ")");
 }

@@ -90,12 +90,28 @@ TEST(EncoderHistory, SaysWhichSamplesAndRateAnAnswerCameFrom) {
   EXPECT_EQ(stale.status, HistoryStatus::stale);
   EXPECT_NEAR(stale.rate.azimuth_rad, deg_to_rad(20.0), 1e-9);
   EXPECT_NEAR(stale.fraction, 11.0, 1e-9);
+  // A constant slew bends nowhere.
+  EXPECT_NEAR(inside.acceleration.azimuth_rad, 0.0, 1e-6);
   // One sample: no span, no rate.
   EncoderHistory one(16);
   one.push({at_ms(0), truth(0)});
   const auto single = one.at(at_ms(5), limits);
   EXPECT_EQ(single.span, 0ms);
   EXPECT_EQ(single.rate.azimuth_rad, 0.0);
+}
+
+TEST(EncoderHistory, ShowsTheAccelerationOfTheNeighbouringSamples) {
+  // Azimuth a(t) = 0.5·3·t² (3 rad/s²) sampled at 100 Hz: every second difference says 3.
+  EncoderHistory h(64);
+  for (int i = 0; i < 20; ++i) {
+    const double t = i * 0.01;
+    h.push({at_ms(i * 10.0), {1.5 * t * t, 0.2}});
+  }
+  const HistoryLimits limits{15ms, 250ms};
+  EXPECT_NEAR(h.at(at_ms(55), limits).acceleration.azimuth_rad, 3.0, 1e-6);
+  EXPECT_NEAR(h.at(at_ms(55), limits).acceleration.elevation_rad, 0.0, 1e-9);
+  EXPECT_NEAR(h.at(at_ms(5), limits).acceleration.azimuth_rad, 3.0, 1e-6);    // only the triple after
+  EXPECT_NEAR(h.at(at_ms(195), limits).acceleration.azimuth_rad, 3.0, 1e-6);  // extrapolated: the last
 }
 
 TEST(EncoderHistory, FlagsGapsWhereTheDeviceWasAway) {

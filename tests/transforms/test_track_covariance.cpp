@@ -50,15 +50,21 @@ TEST(AngleCovariance, TheCountDoesNotAverageDownOnAStillHead) {
   EXPECT_NEAR(moving(1, 1), count, count * 1e-12);
 }
 
-TEST(AngleCovariance, CurvatureOfTheInterpolationIsBoundedByTheAcceleration) {
+TEST(AngleCovariance, TheBendBetweenTwoSamplesIsWhatTheNeighboursShowCappedByTheHead) {
   TrackErrorModel m;
   m.max_acceleration_rad_s2 = 2.0;
-  // δ = α·f(1 − f)·Δt²/2 = 2·0.25·0.01/2 = 2.5e-3 rad at the middle of a 100 ms span; variance δ²/3.
-  const Eigen::Matrix2d c = angle_covariance(m, between(0.5, milliseconds(100), {0, 0}), {}, nanoseconds(0));
-  EXPECT_NEAR(c(0, 0), 2.5e-3 * 2.5e-3 / 3.0, 1e-15);
+  // The neighbours show 1 rad/s² in azimuth and 5 in elevation (more than the head can: 2).
+  // δ = α·f(1 − f)·Δt²/2 at the middle of a 100 ms span: 1.25e-3 and 2.5e-3 rad; variance δ²/3.
+  HistoryLookup l = between(0.5, milliseconds(100), {0, 0});
+  l.acceleration = {1.0, 5.0};
+  const Eigen::Matrix2d c = angle_covariance(m, l, {}, nanoseconds(0));
+  EXPECT_NEAR(c(0, 0), 1.25e-3 * 1.25e-3 / 3.0, 1e-15);
+  EXPECT_NEAR(c(1, 1), 2.5e-3 * 2.5e-3 / 3.0, 1e-15);
   // Extrapolated half a span past the newest: f = 1.5, |f(1 − f)| = 0.75.
-  const Eigen::Matrix2d e = angle_covariance(m, between(1.5, milliseconds(100), {0, 0}), {}, nanoseconds(0));
-  EXPECT_NEAR(e(1, 1), 7.5e-3 * 7.5e-3 / 3.0, 1e-15);
+  l.fraction = 1.5;
+  EXPECT_NEAR(angle_covariance(m, l, {}, nanoseconds(0))(1, 1), 7.5e-3 * 7.5e-3 / 3.0, 1e-15);
+  // Samples that show no bend: none.
+  EXPECT_EQ(angle_covariance(m, between(0.5, milliseconds(100), {0, 0}), {}, nanoseconds(0))(0, 0), 0.0);
 }
 
 TEST(AngleCovariance, TimeErrorMovesBothAxesTogether) {

@@ -2,6 +2,7 @@
 #include "fieldtrack/transforms/encoder_history.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "fieldtrack/transforms/angles.hpp"
 
@@ -37,7 +38,37 @@ HistoryLookup between(const TimedAngles& a, const TimedAngles& b, UnixTime t, Hi
   return out;
 }
 
+// |d rate / dt| per axis over three consecutive samples.
+AzEl acceleration_of(const TimedAngles& a, const TimedAngles& b, const TimedAngles& c) {
+  const double ab = std::chrono::duration<double>(b.time - a.time).count();
+  const double bc = std::chrono::duration<double>(c.time - b.time).count();
+  const double mid = (ab + bc) / 2.0;
+  return {std::abs(wrap_pi(c.angles.azimuth_rad - b.angles.azimuth_rad) / bc -
+                   wrap_pi(b.angles.azimuth_rad - a.angles.azimuth_rad) / ab) /
+              mid,
+          std::abs((c.angles.elevation_rad - b.angles.elevation_rad) / bc -
+                   (b.angles.elevation_rad - a.angles.elevation_rad) / ab) /
+              mid};
+}
+
 }  // namespace
+
+// The acceleration the neighbours of samples i-1 and i show (HistoryLookup::acceleration).
+AzEl EncoderHistory::acceleration_around(std::size_t i, const HistoryLimits& limits) const {
+  AzEl out;
+  const auto close = [&](std::size_t a, std::size_t b) {
+    return sample(b).time - sample(a).time <= limits.max_gap;
+  };
+  const auto take = [&](std::size_t first) {
+    if (!close(first, first + 1) || !close(first + 1, first + 2)) return;
+    const AzEl a = acceleration_of(sample(first), sample(first + 1), sample(first + 2));
+    out.azimuth_rad = std::max(out.azimuth_rad, a.azimuth_rad);
+    out.elevation_rad = std::max(out.elevation_rad, a.elevation_rad);
+  };
+  if (i >= 2) take(i - 2);
+  if (i + 1 < size_) take(i - 1);
+  return out;
+}
 
 EncoderHistory::EncoderHistory(std::size_t capacity) : ring_(std::max<std::size_t>(capacity, 2)) {}
 
@@ -68,6 +99,7 @@ HistoryLookup EncoderHistory::at(UnixTime t, const HistoryLimits& limits) const 
     // Past the newest sample: extrapolated along the last two. Held at the newest when stale or
     // exactly on it; the span and rate still say how fast the angles were changing.
     HistoryLookup out = between(prev, last, t, HistoryStatus::extrapolated, age);
+    out.acceleration = acceleration_around(size_ - 1, limits);
     if (held != HistoryStatus::extrapolated) {
       out.angles = last.angles;
       out.status = held;
@@ -91,7 +123,9 @@ HistoryLookup EncoderHistory::at(UnixTime t, const HistoryLimits& limits) const 
   const auto age = t - before.time;
   const HistoryStatus status =
       after.time - before.time > limits.max_gap ? HistoryStatus::gap : HistoryStatus::interpolated;
-  return between(before, after, t, status, age);
+  HistoryLookup out = between(before, after, t, status, age);
+  out.acceleration = acceleration_around(lo, limits);
+  return out;
 }
 
 }  // namespace fieldtrack::transforms

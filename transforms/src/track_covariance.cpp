@@ -1,6 +1,7 @@
 // The TRACK covariance's terms (docs/geometry.md, "Uncertainty of a TRACK").
 #include "fieldtrack/transforms/track_covariance.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fieldtrack::transforms {
@@ -25,16 +26,20 @@ Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLook
   const double independent = span_s > 0.0 ? (1.0 - f) * (1.0 - f) + f * f : 1.0;
   const double noise = model.encoder_sigma_rad * model.encoder_sigma_rad * independent;
   const double count = model.quantum_rad * model.quantum_rad / 12.0;
-  // Linear interpolation misses at most α·|f(1 − f)|·Δt²/2 of a motion whose acceleration is at
-  // most α; taken as uniform within that bound (variance δ²/3).
-  const double curvature = model.max_acceleration_rad_s2 * std::abs(f * (1.0 - f)) * span_s * span_s / 2.0;
-
+  // Linear interpolation misses α·|f(1 − f)|·Δt²/2 of a motion of acceleration α: the acceleration the
+  // neighbouring samples show, never more than the turntable can do. Taken as uniform within that
+  // (variance δ²/3): the samples say how large it is, not which way the next bend goes.
+  const double bend = std::abs(f * (1.0 - f)) * span_s * span_s / 2.0;
+  const Eigen::Vector2d acceleration(
+      std::min(lookup.acceleration.azimuth_rad, model.max_acceleration_rad_s2),
+      std::min(lookup.acceleration.elevation_rad, model.max_acceleration_rad_s2));
   const Eigen::Vector2d step(lookup.rate.azimuth_rad * span_s, lookup.rate.elevation_rad * span_s);
   Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
   for (int axis = 0; axis < 2; ++axis) {
     // Two readings less than a count apart mostly round to the same count, and their rounding errors
     // are then one and the same: interpolating does not average them down.
     const bool moved_a_count = span_s > 0.0 && std::abs(step(axis)) >= model.quantum_rad;
+    const double curvature = acceleration(axis) * bend;
     c(axis, axis) = noise + count * (moved_a_count ? independent : 1.0) + curvature * curvature / 3.0;
   }
   const Eigen::Vector2d turning(rate.azimuth_rad, rate.elevation_rad);

@@ -99,6 +99,7 @@ Ordered encode_solution(const calib::Solution& solution) {
           {"method", solution.method == calib::Method::closed_form ? "closed_form" : "least_squares"},
           {"station", encode_station(solution.station)},
           {"covariance", encode_covariance(solution.covariance)},
+          {"unresolved_tilt_covariance", encode_covariance(solution.unresolved_tilt_covariance)},
           {"sigma", encode_sigma(solution.sigma)},
           {"rms_rad", solution.rms_rad},
           {"residuals", std::move(residuals)},
@@ -166,13 +167,11 @@ calib::StationSigma decode_sigma(const Json& value, const std::string& path) {
   return s;
 }
 
-// Square, one row per parameter of the model, in the order of calib::Param.
-Eigen::MatrixXd decode_covariance(const Json& value, const std::string& path, calib::Model model) {
-  const std::size_t n = model == calib::Model::tilt ? calib::kTiltParams : calib::kLevelParams;
+// An n × n matrix, one array per row.
+Eigen::MatrixXd decode_square(const Json& value, const std::string& path, std::size_t n) {
   json::expect_array(value, path);
   if (value.size() != n) {
-    throw FieldError(path + ": expected " + std::to_string(n) + " rows for model " + model_name(model) +
-                     ", got " + std::to_string(value.size()));
+    throw FieldError(path + ": expected " + std::to_string(n) + " rows, got " + std::to_string(value.size()));
   }
   const auto dim = static_cast<Eigen::Index>(n);
   Eigen::MatrixXd covariance(dim, dim);
@@ -189,6 +188,17 @@ Eigen::MatrixXd decode_covariance(const Json& value, const std::string& path, ca
     }
   }
   return covariance;
+}
+
+// Square, one row per parameter of the model, in the order of calib::Param.
+Eigen::MatrixXd decode_covariance(const Json& value, const std::string& path, calib::Model model) {
+  const std::size_t n = model == calib::Model::tilt ? calib::kTiltParams : calib::kLevelParams;
+  json::expect_array(value, path);
+  if (value.size() != n) {
+    throw FieldError(path + ": expected " + std::to_string(n) + " rows for model " + model_name(model) +
+                     ", got " + std::to_string(value.size()));
+  }
+  return decode_square(value, path, n);
 }
 
 std::vector<calib::ControlPoint> decode_control_points(const Json& value, const std::string& path) {
@@ -258,14 +268,21 @@ calib::Method decode_method(const Json& object, const std::string& path) {
 
 calib::Solution decode_solution(const Json& value, const std::string& path) {
   object_with(value, path,
-              {"model", "method", "station", "covariance", "sigma", "rms_rad", "residuals", "warnings",
-               "iterations"});
+              {"model", "method", "station", "covariance", "unresolved_tilt_covariance", "sigma", "rms_rad",
+               "residuals", "warnings", "iterations"});
   calib::Solution s;
   s.model = decode_model(value, path);
   s.method = decode_method(value, path);
   s.station = decode_station(json::require(value, path, "station"), json::join(path, "station"));
   s.covariance =
       decode_covariance(json::require(value, path, "covariance"), json::join(path, "covariance"), s.model);
+  // Records written before the auto model's tilt bound have none: zero, as the solver gives for them.
+  if (value.contains("unresolved_tilt_covariance")) {
+    const std::string tilt_path = json::join(path, "unresolved_tilt_covariance");
+    s.unresolved_tilt_covariance = decode_square(value["unresolved_tilt_covariance"], tilt_path, 3);
+    if (s.model != calib::Model::level && !s.unresolved_tilt_covariance.isZero(0.0))
+      throw FieldError(tilt_path + ": only a level solution has one, this one is " + model_name(s.model));
+  }
   s.sigma = decode_sigma(json::require(value, path, "sigma"), json::join(path, "sigma"));
   s.rms_rad = number(value, path, "rms_rad");
   s.residuals = decode_residuals(json::require(value, path, "residuals"), json::join(path, "residuals"));

@@ -132,6 +132,8 @@ std::shared_ptr<const LiveStation> make_live_station(std::string id, const calib
   const Eigen::Index n = std::min<Eigen::Index>(solution.covariance.rows(), transforms::kStationParams);
   if (solution.covariance.cols() == solution.covariance.rows())
     live->covariance.topLeftCorner(n, n) = solution.covariance.topLeftCorner(n, n);
+  if (solution.model == calib::Model::level)
+    live->covariance.block<3, 3>(calib::kTiltX, calib::kTiltX) = solution.unresolved_tilt_covariance;
   return live;
 }
 

@@ -79,6 +79,11 @@ struct Solution {
   GlobalTest global_test;                ///< at the reported fit, after data snooping
   transforms::StationPose station;
   Eigen::MatrixXd covariance;  // kLevelParams or kTiltParams square, order of Param
+  /// With Model::automatic taking level: how far from level the sightings still allow the turntable to
+  /// be, the tilt fit's covariance of tilt_x, tilt_y and elevation_index (rad²). The level solution
+  /// takes them as zero; what is not significant in the sightings can still matter for a target in a
+  /// direction no mark covered, so a TRACK's covariance adds this. Zero otherwise.
+  Eigen::Matrix3d unresolved_tilt_covariance = Eigen::Matrix3d::Zero();
   StationSigma sigma;
   Method method = Method::least_squares;
   double rms_rad = 0.0;             // RMS of the residual components of the sightings kept in the fit

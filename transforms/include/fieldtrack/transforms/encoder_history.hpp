@@ -41,6 +41,10 @@ struct HistoryLookup {
   std::chrono::nanoseconds span{0};
   double fraction = 0.0;
   AzEl rate;
+  /// The largest angular acceleration (rad/s², magnitude per axis) that the samples next to the
+  /// two show: from the three that end with them and the three that start with them, where those
+  /// exist. Zero when there are no three samples within max_gap of each other.
+  AzEl acceleration;
 };
 
 struct HistoryLimits {
@@ -71,6 +75,7 @@ class EncoderHistory {
  private:
   /// i-th sample in time order, 0 = oldest.
   const TimedAngles& sample(std::size_t i) const { return ring_[(head_ + i) % ring_.size()]; }
+  AzEl acceleration_around(std::size_t i, const HistoryLimits& limits) const;
 
   std::vector<TimedAngles> ring_;
   std::size_t head_ = 0;  // index of the oldest sample

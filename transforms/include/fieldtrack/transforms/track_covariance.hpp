@@ -19,8 +19,9 @@ struct TrackErrorModel {
   double encoder_sigma_rad = 0.0;
   /// The encoder's count (its resolution); rounding to it is uniform, q²/12. Zero: not known.
   double quantum_rad = 0.0;
-  /// The largest angular acceleration the turntable performs: bounds the error of interpolating
-  /// linearly between two samples (live.max_angular_acceleration_deg_s2).
+  /// The largest angular acceleration the turntable performs: bounds the acceleration the samples
+  /// show, behind the error of interpolating linearly between two of them
+  /// (live.max_angular_acceleration_deg_s2).
   double max_acceleration_rad_s2 = 0.0;
   /// The vision system's 1σ when a POSE brings no covariance: across the optical axis as an angle
   /// (x_C, y_C) and along it as a fraction of the range (z_C) (camera.lateral_sigma_urad,
@@ -37,10 +38,11 @@ Eigen::Matrix3d unpack(const PackedCovariance& packed);
 PackedCovariance pack(const Eigen::Matrix3d& covariance);
 
 /// \brief The covariance of the encoder angles a lookup returned (azimuth, elevation; rad²): the
-/// readings' noise through the interpolation weights, the count, the curvature the linear
-/// interpolation misses, and, with the turntable turning at \p rate (rad/s, taken over more than two
-/// samples so reading noise does not pass for motion), \p time_sigma of the exposure time's mapping
-/// and the motion since the newest sample when the lookup held it (stale).
+/// readings' noise through the interpolation weights, the count, the bend the linear interpolation
+/// misses (at the acceleration the neighbouring samples show, capped by the model's), and, with the turntable
+/// turning at \p rate (rad/s, taken over more than two samples so reading noise does not pass for motion), \p
+/// time_sigma of the exposure time's mapping and the motion since the newest sample when the lookup held it
+/// (stale).
 Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLookup& lookup, AzEl rate,
                                  std::chrono::nanoseconds time_sigma);
 
