@@ -34,10 +34,12 @@ Linearization linearize(Model model, std::span<const PointSighting> sightings, s
     const PredictedAngles predicted = predict_angles(station, model, s.point_m);
     if (!predicted.valid) return out;
     const transforms::AzEl r = angle_residual(s.encoder, predicted.encoder);
+    // Whitened by the sighting's own σ relative to the problem's: weight 1/sigma_scale².
+    const double weight = 1.0 / (s.sigma_scale * s.sigma_scale);
     const Eigen::Vector2d residual(r.azimuth_rad, r.elevation_rad);
-    out.normal.noalias() += predicted.J_angles_state.transpose() * predicted.J_angles_state;
-    out.gradient.noalias() += predicted.J_angles_state.transpose() * residual;
-    out.cost += residual.squaredNorm();
+    out.normal.noalias() += weight * (predicted.J_angles_state.transpose() * predicted.J_angles_state);
+    out.gradient.noalias() += weight * (predicted.J_angles_state.transpose() * residual);
+    out.cost += weight * residual.squaredNorm();
   }
   out.valid = std::isfinite(out.cost);
   return out;

@@ -9,7 +9,8 @@
 
 namespace fieldtrack::calib::detail {
 
-/// JᵀJ, Jᵀr and Σr² (rad²) of the kept sightings at one state; J is d(predicted)/d(state).
+/// JᵀPJ, JᵀPr and rᵀPr (rad²) of the kept sightings at one state; J is d(predicted)/d(state) and P
+/// weights each sighting by 1/sigma_scale², so rᵀPr/σ² is the χ² of the fit for the problem's σ.
 struct Linearization {
   NormalMatrix normal;
   StateVector gradient;
@@ -28,7 +29,8 @@ struct Fit {
   bool converged = false;
 };
 
-/// \brief Minimises Σ wrap(α_i − α̂_i)² + (β_i − β̂_i)² over the kept sightings from \p start.
+/// \brief Minimises Σ (wrap(α_i − α̂_i)² + (β_i − β̂_i)²) / sigma_scale_i² over the kept sightings from
+/// \p start.
 Fit fit_least_squares(Model model, std::span<const PointSighting> sightings, std::span<const int> kept,
                       const StateVector& start);
 

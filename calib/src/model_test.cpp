@@ -65,13 +65,14 @@ int max_flagged(int sightings) {
   return static_cast<int>(std::floor(kMaxFlaggedShare * sightings + 1e-9));
 }
 
-GlobalTest global_test(std::span<const Residual> residuals, double sigma_rad, int parameters) {
+GlobalTest global_test(std::span<const Residual> residuals, int parameters) {
   GlobalTest out;
   int components = 0;
   for (const Residual& r : residuals) {
     if (r.outlier) continue;
     components += 2;
-    out.chi2 += (r.azimuth_rad * r.azimuth_rad + r.elevation_rad * r.elevation_rad) / (sigma_rad * sigma_rad);
+    out.chi2 +=
+        (r.azimuth_rad * r.azimuth_rad + r.elevation_rad * r.elevation_rad) / (r.sigma_rad * r.sigma_rad);
   }
   out.redundancy = std::max(0, components - parameters);
   if (out.redundancy > 0) {

@@ -17,8 +17,9 @@ inline constexpr double kTestLevel = 0.95;
 /// \brief How many of \p sightings sightings data snooping may flag: 20 %, rounded down.
 int max_flagged(int sightings);
 
-/// \brief χ², σ̂₀² and the 95 % test over the residuals not flagged as outliers.
-GlobalTest global_test(std::span<const Residual> residuals, double sigma_rad, int parameters);
+/// \brief χ² = Σ (r/σ)² with each residual's own a-priori σ (Residual::sigma_rad), σ̂₀² and the 95 %
+/// test over the residuals not flagged as outliers.
+GlobalTest global_test(std::span<const Residual> residuals, int parameters);
 
 /// \brief The warning that opens a misfit solution: what failed, and the likely cause. Elevation
 /// residuals that follow the sighting azimuth like a sine (plus a constant) are what a turntable that

@@ -1,6 +1,7 @@
-// Standardised residuals from the diagonal of the redundancy matrix Q = I − J·(JᵀJ)⁻¹·Jᵀ, one row at a
-// time (J is never formed), and the correlation of the largest w-test with every other one,
-// ρ_ij = Q_ij / sqrt(Q_ii·Q_jj), which tells whether the geometry can say which sighting is wrong.
+// Standardised residuals from the diagonal of the redundancy matrix Q = I − J·(JᵀJ)⁻¹·Jᵀ of the
+// whitened Jacobian (each row over its sighting's sigma_scale), one row at a time (J is never formed), and
+// the correlation of the largest w-test with every other one, ρ_ij = Q_ij / sqrt(Q_ii·Q_jj), which tells
+// whether the geometry can say which sighting is wrong.
 #include "snooping.hpp"
 
 #include <Eigen/Cholesky>
@@ -30,10 +31,10 @@ Snoop largest_standardised_residual(Model model, std::span<const PointSighting> 
     const transforms::AzEl r = angle_residual(s.encoder, predicted.encoder);
     const double residual[2] = {r.azimuth_rad, r.elevation_rad};
     for (int c = 0; c < 2; ++c) {
-      const auto row = predicted.J_angles_state.row(c);
+      const auto row = predicted.J_angles_state.row(c) / s.sigma_scale;  // whitened, as the normal matrix
       const double q = 1.0 - (row * normal_inverse * row.transpose())(0, 0);
       if (!(q > kMinRedundancy)) continue;
-      const double w = residual[c] / (sigma_rad * std::sqrt(q));
+      const double w = residual[c] / (s.sigma_scale * sigma_rad * std::sqrt(q));
       if (!out.found || std::abs(w) > std::abs(out.w)) {
         out = {true, static_cast<int>(k), c, w, -1};
         worst_row = row;
@@ -50,7 +51,7 @@ Snoop largest_standardised_residual(Model model, std::span<const PointSighting> 
     const PredictedAngles predicted = predict_angles(station, model, s.point_m);
     if (!predicted.valid) continue;
     for (int c = 0; c < 2; ++c) {
-      const auto row = predicted.J_angles_state.row(c);
+      const auto row = predicted.J_angles_state.row(c) / s.sigma_scale;
       const double q_ii = 1.0 - (row * normal_inverse * row.transpose())(0, 0);
       const double q_ij = -(row * normal_inverse * worst_row.transpose())(0, 0);
       if (q_ii > kMinRedundancy && std::abs(q_ij) > kInseparableCorrelation * std::sqrt(q_ii * worst_q)) {
@@ -75,9 +76,9 @@ OutsideTest standardised_prediction_error(Model model, const PointSighting& sigh
   const transforms::AzEl r = angle_residual(sighting.encoder, predicted.encoder);
   const double residual[2] = {r.azimuth_rad, r.elevation_rad};
   for (int c = 0; c < 2; ++c) {
-    const auto row = predicted.J_angles_state.row(c);
-    const double w =
-        residual[c] / (sigma_rad * std::sqrt(1.0 + (row * normal_inverse * row.transpose())(0, 0)));
+    const auto row = predicted.J_angles_state.row(c) / sighting.sigma_scale;
+    const double w = residual[c] / (sighting.sigma_scale * sigma_rad *
+                                    std::sqrt(1.0 + (row * normal_inverse * row.transpose())(0, 0)));
     if (c == 0 || std::abs(w) > std::abs(out.w)) out = {w, c};
   }
   return out;

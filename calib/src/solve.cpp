@@ -73,7 +73,8 @@ Solution make_solution(const Problem& problem, const PreparedProblem& prepared, 
     residual.point_id = problem.sightings[i].point_id;
     residual.azimuth_rad = r.azimuth_rad;
     residual.elevation_rad = r.elevation_rad;
-    residual.normalized = std::max(std::abs(r.azimuth_rad), std::abs(r.elevation_rad)) / problem.sigma_rad;
+    residual.sigma_rad = problem.sigma_rad * s.sigma_scale;
+    residual.normalized = std::max(std::abs(r.azimuth_rad), std::abs(r.elevation_rad)) / residual.sigma_rad;
     residual.outlier = is_kept[i] == 0;
     if (!residual.outlier) sum_squares += r.azimuth_rad * r.azimuth_rad + r.elevation_rad * r.elevation_rad;
     solution.residuals.push_back(std::move(residual));
@@ -81,8 +82,7 @@ Solution make_solution(const Problem& problem, const PreparedProblem& prepared, 
   solution.rms_rad = std::sqrt(sum_squares / (2.0 * static_cast<double>(kept.size())));
   solution.sigma_rad = problem.sigma_rad;
   solution.model_requested = problem.model;
-  solution.global_test =
-      detail::global_test(solution.residuals, problem.sigma_rad, parameter_count(problem.model));
+  solution.global_test = detail::global_test(solution.residuals, parameter_count(problem.model));
 
   const int kept_observations = 2 * static_cast<int>(kept.size());
   solution.warnings = detail::geometry_warnings(problem, prepared, determinacy, kept_observations);

@@ -56,6 +56,10 @@ std::optional<Error> check_sighting(const Sighting& sighting, size_t i) {
     return bad_input(fmt::format("sightings[{}].elevation_deg: |elevation| must be < 90 deg, got {:.6g}", i,
                                  rad_to_deg(el)));
   }
+  if (!(sighting.sigma_rad >= 0.0) || !std::isfinite(sighting.sigma_rad)) {
+    return bad_input(fmt::format("sightings[{}].sigma_arcsec: must be finite and > 0 (or absent), got {:g}",
+                                 i, transforms::rad_to_arcsec(sighting.sigma_rad)));
+  }
   return std::nullopt;
 }
 
@@ -158,7 +162,8 @@ Result<PreparedProblem> prepare(const Problem& problem) {
     prepared.point_of_sighting.push_back(distinct);
     prepared.sightings.push_back(
         {problem.control_points[static_cast<size_t>(it->second)].position_m,
-         {transforms::wrap_pi(sighting.encoder.azimuth_rad), sighting.encoder.elevation_rad}});
+         {transforms::wrap_pi(sighting.encoder.azimuth_rad), sighting.encoder.elevation_rad},
+         sighting.sigma_rad > 0.0 ? sighting.sigma_rad / problem.sigma_rad : 1.0});
   }
   fill_means(prepared);
   if (auto error = check_geometry(problem, prepared)) return *error;

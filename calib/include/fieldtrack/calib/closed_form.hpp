@@ -15,6 +15,9 @@ namespace fieldtrack::calib {
 struct PointSighting {
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();
   transforms::AzEl encoder;
+  /// The sighting's σ over the problem's: the solver weights its residuals by 1/sigma_scale². The
+  /// closed form, exact for two sightings, ignores it.
+  double sigma_scale = 1.0;
 };
 
 /// \brief The level station (position and heading; tilts and index zero) that sees \p first and

@@ -21,6 +21,7 @@ struct ControlPoint {
 struct Sighting {
   std::string point_id;
   transforms::AzEl encoder;  // radians, docs/geometry.md signs
+  double sigma_rad = 0.0;    // 1σ of this sighting, both axes (SightingSigma); 0: the Problem's sigma_rad
 };
 
 enum class Model {
@@ -32,7 +33,7 @@ enum class Model {
 struct Problem {
   std::vector<ControlPoint> control_points;
   std::vector<Sighting> sightings;
-  double sigma_rad = 20.0 * transforms::kRadPerArcsec;  // 1 sigma of one encoder reading, both axes
+  double sigma_rad = 20.0 * transforms::kRadPerArcsec;  // 1σ of a sighting without its own, both axes
   Model model = Model::level;
 };
 
@@ -54,7 +55,8 @@ struct Residual {
   std::string point_id;
   double azimuth_rad = 0.0;  // wrapped into (-pi, pi]
   double elevation_rad = 0.0;
-  double normalized = 0.0;  // max(|azimuth|, |elevation|) / sigma
+  double sigma_rad = 0.0;   // the a-priori 1σ it was weighted with (its own, or the Problem's)
+  double normalized = 0.0;  // max(|azimuth|, |elevation|) / sigma_rad
   bool outlier = false;     // flagged by data snooping and left out of the reported fit
 };
 
@@ -75,7 +77,7 @@ struct Solution {
   Model model = Model::level;            ///< the model solved (never Model::automatic)
   Model model_requested = Model::level;  ///< the Problem's
   std::string model_choice;              ///< with Model::automatic: the model taken and why
-  double sigma_rad = 0.0;                ///< the a-priori σ of one reading that the tests assume
+  double sigma_rad = 0.0;                ///< the Problem's a-priori σ (each Residual has its own)
   GlobalTest global_test;                ///< at the reported fit, after data snooping
   transforms::StationPose station;
   Eigen::MatrixXd covariance;  // kLevelParams or kTiltParams square, order of Param

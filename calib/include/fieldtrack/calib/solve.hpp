@@ -18,8 +18,9 @@ namespace fieldtrack::calib {
 /// points stay). Then the global test: χ² of the kept residuals against its 95 % quantile. A fit that
 /// still fails it is a model misfit (Solution::model_misfit()), the likely cause in its first warning.
 /// Model::automatic solves both models and keeps tilt where an F-test says the data support it
-/// (Solution::model_choice says why). Covariance is sigma_rad²·(JᵀJ)⁻¹ at the reported solution;
-/// Residual::normalized is max(|azimuth|, |elevation|)/sigma_rad (plain, not standardised).
+/// (Solution::model_choice says why). Each sighting is weighted by its own σ (Sighting::sigma_rad, or
+/// the Problem's when 0): covariance (JᵀPJ)⁻¹ with P = diag(1/σᵢ²) at the reported solution;
+/// Residual::normalized is max(|azimuth|, |elevation|)/σᵢ (plain, not standardised).
 ///
 /// \return ErrorCode::bad_input for malformed input (the reason starts with the field, e.g.
 ///         `sightings[3]: unknown point "P9"`); ErrorCode::degenerate when the geometry cannot
