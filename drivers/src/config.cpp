@@ -84,6 +84,8 @@ std::optional<std::string> DriverConfig::validate() const {
   if (fixed_latency.count() < 0 || fixed_latency > std::chrono::seconds(1))
     return got("fixed_latency_us", "0..1000000", fixed_latency.count());
   if (auto e = reconnect.validate()) return e;
+  if (!(encoder_sigma_arcsec >= 0.0 && encoder_sigma_arcsec <= 3600.0))
+    return got("encoder_sigma_arcsec", "0..3600", encoder_sigma_arcsec);
   // Every section, whichever protocol is chosen: a bad value waiting in an unused section would
   // surface only the day someone switches protocol.
   if (auto e = pelco.validate()) return e;

@@ -4,8 +4,11 @@
 // generated (station, angles, σ/√n), never from a number the code printed.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <random>
@@ -374,7 +377,14 @@ TEST_P(CalibrationSessionFlow, StartSightThreePointsSolveCommitRecoversTheStatio
   EXPECT_EQ(c.solution.station.position_m, s.station.position_m);
   EXPECT_EQ(c.solution.station.heading_rad, s.station.heading_rad);
   EXPECT_EQ(installed->solution.station.heading_rad, s.station.heading_rad);
-  EXPECT_DOUBLE_EQ(c.problem.sigma_rad, arcsec_to_rad(session.config().sigma_arcsec));
+  // Each sighting's σ from the model with its own N (no count known here): sqrt(aim² + encoder²/N).
+  const double aim = session.config().aim_sigma_arcsec, encoder = session.config().encoder_sigma_arcsec;
+  for (std::size_t i = 0; i < c.problem.sightings.size(); ++i) {
+    const double n = c.sightings[i].sample_count;
+    EXPECT_NEAR(rad_to_arcsec(c.problem.sightings[i].sigma_rad), std::sqrt(aim * aim + encoder * encoder / n),
+                1e-9);
+    EXPECT_DOUBLE_EQ(c.solution.residuals[i].sigma_rad, c.problem.sightings[i].sigma_rad);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Rates, CalibrationSessionFlow, ::testing::Values(200.0, 1000.0), rate_name);
@@ -389,7 +399,10 @@ bool contains(const std::vector<std::string>& warnings, const std::string& part)
 TEST(CalibrationSession, AdviceNamesTheNextPointAndTheRequirementFlagsFlip) {
   const transforms::StationPose truth = runway_station();
   const std::vector<calib::ControlPoint> points = runway_points();
-  CalibrationSession session{SessionConfig{}};
+  SessionConfig config;  // a sighting σ of exactly 20″: all aim, no encoder noise, no count known
+  config.aim_sigma_arcsec = 20.0;
+  config.encoder_sigma_arcsec = 0.0;
+  CalibrationSession session{config};
   const auto first = session.start(points);
   ASSERT_TRUE(first);
   ASSERT_TRUE(first.value().next);
@@ -752,8 +765,15 @@ TEST(CalibrationSession, ConfigErrorsNameTheKey) {
   c.sight_timeout = std::chrono::seconds(0);
   EXPECT_EQ(c.validate(), "calibration.sight_timeout_s: expected 1..3600, got 0");
   c = {};
-  c.sigma_arcsec = std::nan("");
-  EXPECT_EQ(c.validate(), "calibration.sigma_arcsec: expected 0.001..3600, got nan");
+  c.aim_sigma_arcsec = std::nan("");
+  EXPECT_EQ(c.validate(), "calibration.aim_sigma_arcsec: expected 0..3600, got nan");
+  c = {};
+  c.encoder_sigma_arcsec = -1;
+  EXPECT_EQ(c.validate(), "device.encoder_sigma_arcsec: expected 0..3600, got -1");
+  c = {};
+  c.aim_sigma_arcsec = c.encoder_sigma_arcsec = 0;
+  EXPECT_EQ(c.validate(),
+            "calibration.aim_sigma_arcsec and device.encoder_sigma_arcsec: both 0; a sighting needs a σ > 0");
   c = {};
   c.average_samples = 0;
   EXPECT_THROW(CalibrationSession{c}, std::invalid_argument);
@@ -798,7 +818,8 @@ TEST(CalibrationSession, CheckAcceptsTheTrueCalibrationAndFlagsAHeadingShiftedBy
   const int n = session.config().average_samples;
   EXPECT_EQ(ok.point_id, "P2");
   EXPECT_EQ(ok.averaged.sample_count, n);
-  EXPECT_NEAR(ok.check.sighting_sigma_arcsec, 20.0 / std::sqrt(n), 1e-9);
+  const double aim = session.config().aim_sigma_arcsec;  // no count known: sqrt(aim² + 20²/n)
+  EXPECT_NEAR(ok.check.sighting_sigma_arcsec, std::sqrt(aim * aim + 400.0 / n), 1e-9);
   // The predicted σ is the calibration's own, propagated, combined with the sighting's.
   const auto predicted = calib::predict_angles(good.station, calib::Model::level, points[1].position_m);
   const double from_calibration =
@@ -822,6 +843,140 @@ TEST(CalibrationSession, CheckAcceptsTheTrueCalibrationAndFlagsAHeadingShiftedBy
   // A check records nothing and leaves the state alone.
   EXPECT_EQ(session.state(), SessionState::idle);
   EXPECT_TRUE(session.status().sightings.empty());
+}
+
+// A still Pelco-D head: every reading is the same 0.01° count, so a check's averaged sight is rounded
+// by up to ±18″ whatever N is. The session's σ for it is the sighting model's (aim, encoder/N, q²/12)
+// with the count the driver reports, combined with the calibration's own covariance.
+struct PelcoCheckRun {
+  int checks = 0;
+  int passed = 0;                       // within 3σ on both axes
+  double mean_z2 = 0.0;                 // mean of (residual/σ)² over both axes
+  int failed_at_sigma_over_root_n = 0;  // the same residuals against the old σ/√N (20″, N readings)
+  double worst_normalized = 0.0;
+};
+
+// Draws \p count marks 40..500 m from the station in any direction, 0..3 m high.
+std::vector<calib::ControlPoint> random_marks(std::mt19937_64& rng, int count) {
+  std::uniform_real_distribution<double> range(40.0, 500.0), bearing(-transforms::kPi, transforms::kPi),
+      height(0.0, 3.0);
+  std::vector<calib::ControlPoint> out;
+  const Eigen::Vector3d foot = runway_station().position_m;
+  for (int i = 0; i < count; ++i) {
+    const double r = range(rng), b = bearing(rng);
+    out.push_back(
+        {"M" + std::to_string(i + 1), {foot.x() + r * std::sin(b), foot.y() + r * std::cos(b), height(rng)}});
+  }
+  return out;
+}
+
+// \p calibrations good calibrations (the truth moved by a draw from the covariance they report), each
+// checked at \p marks_each marks drawn afresh; the operator's aim misses by \p aim_arcsec (1σ) or, with
+// 0, is exact. Seeds here were chosen once and never tuned against the outcome.
+PelcoCheckRun run_pelco_checks(int calibrations, int marks_each, double aim_arcsec, std::uint64_t seed) {
+  constexpr double kQuantumRad = 0.01 * transforms::kRadPerDeg;
+  constexpr double kRateHz = 50.0;  // a Pelco-D head polled at 9600 Bd
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  SessionConfig config;
+  config.aim_sigma_arcsec = aim_arcsec;
+  config.encoder_sigma_arcsec = 0.0;  // a still head's counts do not scatter: only the aim and the rounding
+  if (aim_arcsec == 0.0) config.encoder_sigma_arcsec = 0.5;  // the model needs some σ > 0
+  CalibrationSession session{config};
+  session.set_encoder_quantum(kQuantumRad);
+  const double sighting_rad = session.sighting_sigma().of_average(config.average_samples);
+  const transforms::StationPose truth = runway_station();
+  PelcoCheckRun out;
+  UnixTime now = kT0;
+  for (int c = 0; c < calibrations; ++c) {
+    // The calibration: 8 marks sighted with this same σ; its station is the truth moved by a draw
+    // from the covariance the predictor gives for them, which is what it reports.
+    const std::vector<calib::ControlPoint> surveyed = random_marks(rng, 8);
+    std::vector<calib::PlannedPoint> plan;
+    for (const auto& m : surveyed) plan.push_back({m.position_m, 1});
+    const auto predicted = calib::predict(truth, calib::Model::level, plan, sighting_rad);
+    if (!predicted) {
+      ADD_FAILURE() << predicted.error().reason;
+      return out;
+    }
+    const Eigen::MatrixXd cov = predicted.value().covariance;
+    const Eigen::MatrixXd L = Eigen::LLT<Eigen::MatrixXd>(cov).matrixL();
+    Eigen::Vector4d draw;
+    for (int k = 0; k < 4; ++k) draw[k] = normal(rng);
+    const Eigen::Vector4d delta = L * draw;
+    LiveCalibration live;
+    live.station = truth;
+    live.station.position_m += delta.head<3>();
+    live.station.heading_rad += delta[3];
+    live.covariance = cov;
+    live.sigma_rad = sighting_rad;
+    live.control_points = random_marks(rng, marks_each);
+    for (const auto& mark : live.control_points) {
+      AzEl aim = transforms::observe(truth, mark.position_m);
+      aim.azimuth_rad += arcsec_to_rad(aim_arcsec) * normal(rng);
+      aim.elevation_rad += arcsec_to_rad(aim_arcsec) * normal(rng);
+      const AzEl reading{wrap_pi(std::round(aim.azimuth_rad / kQuantumRad) * kQuantumRad),
+                         std::round(aim.elevation_rad / kQuantumRad) * kQuantumRad};
+      if (!session.begin_check(mark.id, live, std::nullopt, now)) {
+        ADD_FAILURE() << "check of " << mark.id << " refused";
+        return out;
+      }
+      std::optional<SightOutcome> outcome;
+      for (int k = 0; k < 100000 && !outcome; ++k) {
+        now += nanoseconds(static_cast<std::int64_t>(1e9 / kRateHz));
+        outcome = session.on_sample({now, reading});
+      }
+      if (!outcome || !std::holds_alternative<CheckCompleted>(*outcome)) {
+        ADD_FAILURE() << "check of " << mark.id << " did not complete";
+        return out;
+      }
+      const CheckResult& r = std::get<CheckCompleted>(*outcome).check;
+      ++out.checks;
+      out.passed += r.within_3_sigma ? 1 : 0;
+      const double za = r.azimuth_residual_arcsec / r.azimuth_sigma_arcsec;
+      const double ze = r.elevation_residual_arcsec / r.elevation_sigma_arcsec;
+      out.mean_z2 += za * za + ze * ze;
+      out.worst_normalized = std::max(out.worst_normalized, r.normalized);
+      // What the check said before: 20″/√N for the sighting, the same calibration part.
+      const double old_sighting = 20.0 / std::sqrt(static_cast<double>(config.average_samples));
+      const double old_az = std::hypot(old_sighting, r.azimuth_calibration_sigma_arcsec);
+      const double old_el = std::hypot(old_sighting, r.elevation_calibration_sigma_arcsec);
+      if (std::abs(r.azimuth_residual_arcsec) > 3 * old_az ||
+          std::abs(r.elevation_residual_arcsec) > 3 * old_el)
+        ++out.failed_at_sigma_over_root_n;
+    }
+  }
+  out.mean_z2 /= 2.0 * out.checks;
+  return out;
+}
+
+TEST(CalibrationSession, PelcoCheckOnAGoodCalibrationPassesAtTheRateItsSigmaPromises) {
+  // 40 calibrations × 25 marks, the operator's aim 5″ (1σ). If the residuals were normal, both axes
+  // within 3σ would happen 0.9973² = 99.46 % of the time; the rounding is uniform (lighter tails), so the
+  // rate can only be higher. Allowed: 99.46 % − 0.5 % (4.7 binomial σ at 1000 checks). The σ must not be
+  // inflated to get there either: the mean (r/σ)² per axis is 1 ± 0.1 (about 4 of its standard errors).
+  const PelcoCheckRun run = run_pelco_checks(40, 25, 5.0, 0x5e1c'0001);
+  ASSERT_EQ(run.checks, 1000);
+  const double rate = static_cast<double>(run.passed) / run.checks;
+  std::printf(
+      "Pelco-D still head, aim 5″: %d checks, %.2f %% within 3σ (normal: 99.46 %%), mean (r/σ)² %.3f, "
+      "worst %.2fσ; with σ/√N %.1f %% would have failed\n",
+      run.checks, 100.0 * rate, run.mean_z2, run.worst_normalized,
+      100.0 * run.failed_at_sigma_over_root_n / run.checks);
+  EXPECT_GE(rate, 0.9946 - 0.005);
+  EXPECT_NEAR(run.mean_z2, 1.0, 0.1);
+}
+
+TEST(CalibrationSession, PelcoCheckWithTheHeadExactlyOnTheMarkNoLongerCriesWolf) {
+  // issue 11's measured case: a good calibration, the head exactly on each mark, so the residual is the
+  // rounding (≤ 18″) plus the calibration's error. σ/√N called some 1 in 5 of these a drift.
+  const PelcoCheckRun run = run_pelco_checks(20, 25, 0.0, 0x5e1c'0002);
+  ASSERT_EQ(run.checks, 500);
+  std::printf("Pelco-D still head, exact aim: %d checks, %d within 3σ, worst %.2fσ; with σ/√N %d failed\n",
+              run.checks, run.passed, run.worst_normalized, run.failed_at_sigma_over_root_n);
+  EXPECT_EQ(run.passed, run.checks);
+  EXPECT_LT(run.worst_normalized, 3.0);
+  EXPECT_GT(run.failed_at_sigma_over_root_n, run.checks / 10);  // the old σ did cry wolf on these
 }
 
 TEST(CalibrationSession, CheckRefusesAnUnknownPointAndABadCovariance) {

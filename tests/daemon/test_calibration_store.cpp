@@ -73,8 +73,9 @@ CalibrationRecord make_record(int k) {
   r.problem.control_points = {{"P1", {0.0, 260.0 + x / 3.0, 0.1}},
                               {"P2", {0.0, 350.0, -x / 9.0}},
                               {"P3", {40.0 + x / 11.0, 300.0, 0.0}}};
-  r.problem.sightings = {
-      {"P1", {-1.71 + x * 1e-9 / 3.0, -0.059}}, {"P2", {-0.2088, -0.059 + x / 1e7}}, {"P3", {0.3, x / 1e5}}};
+  r.problem.sightings = {{"P1", {-1.71 + x * 1e-9 / 3.0, -0.059}, transforms::arcsec_to_rad(18.3 + x / 13.0)},
+                         {"P2", {-0.2088, -0.059 + x / 1e7}},
+                         {"P3", {0.3, x / 1e5}}};
   calib::Solution& s = r.solution;
   s.model = model;
   s.method = k % 3 != 0 ? calib::Method::least_squares : calib::Method::closed_form;
@@ -94,9 +95,10 @@ CalibrationRecord make_record(int k) {
   s.sigma = {std::sqrt(s.covariance(0, 0)), std::sqrt(s.covariance(1, 1)), std::sqrt(s.covariance(2, 2)),
              std::sqrt(s.covariance(3, 3))};
   s.rms_rad = x * 1e-6 / 3.0;
-  s.residuals = {{"P1", x * 1e-7 / 3.0, -x * 1e-7 / 7.0, x / 13.0, k % 5 == 0},
-                 {"P2", 0.0, 1e-7, 0.5, false},
-                 {"P3", -1e-7, 0.0, 0.25, false}};
+  s.residuals = {
+      {"P1", x * 1e-7 / 3.0, -x * 1e-7 / 7.0, x / 13.0, k % 5 == 0, r.problem.sightings[0].sigma_rad},
+      {"P2", 0.0, 1e-7, 0.5, false, r.problem.sigma_rad},
+      {"P3", -1e-7, 0.0, 0.25, false, r.problem.sigma_rad}};
   s.warnings = {"warning " + std::to_string(k)};
   s.iterations = k % 50;
   return r;
@@ -137,6 +139,7 @@ void expect_same_content(const CalibrationRecord& e, const CalibrationRecord& a)
     expect_bits(e.problem.sightings[i].encoder.azimuth_rad, a.problem.sightings[i].encoder.azimuth_rad, "az");
     expect_bits(e.problem.sightings[i].encoder.elevation_rad, a.problem.sightings[i].encoder.elevation_rad,
                 "el");
+    expect_bits(e.problem.sightings[i].sigma_rad, a.problem.sightings[i].sigma_rad, "sighting sigma");
   }
   const calib::Solution& es = e.solution;
   const calib::Solution& as = a.solution;
@@ -165,6 +168,7 @@ void expect_same_content(const CalibrationRecord& e, const CalibrationRecord& a)
     expect_bits(es.residuals[i].elevation_rad, as.residuals[i].elevation_rad, "residual.elevation");
     expect_bits(es.residuals[i].normalized, as.residuals[i].normalized, "residual.normalized");
     EXPECT_EQ(es.residuals[i].outlier, as.residuals[i].outlier);
+    expect_bits(es.residuals[i].sigma_rad, as.residuals[i].sigma_rad, "residual.sigma");
   }
   EXPECT_EQ(es.warnings, as.warnings);
   EXPECT_EQ(es.iterations, as.iterations);

@@ -76,7 +76,7 @@ TEST(Config, ReadsTheControlAndCalibrationSections) {
   const DaemonConfig c = parse_config(R"({"device": {"serial": {"device_path": "/dev/x"}},
     "control": {"socket_path": "/tmp/ft/control.sock", "allowed_uids": [1000, 1001], "allowed_gids": [20],
                 "allowed_groups": ["root"], "max_clients": 4, "idle_timeout_s": 0},
-    "calibration": {"stationary_time_ms": 500, "average_samples": 50, "sight_timeout_s": 5, "sigma_arcsec": 10,
+    "calibration": {"stationary_time_ms": 500, "average_samples": 50, "sight_timeout_s": 5, "aim_sigma_arcsec": 10,
                     "model": "tilt", "stationary_tolerance_arcsec": 4.5, "sample_gap_timeout_ms": 300}})");
   EXPECT_EQ(c.control.socket_path, "/tmp/ft/control.sock");
   EXPECT_EQ(c.control.allowed_uids, (std::vector<uid_t>{1000, 1001}));
@@ -87,7 +87,8 @@ TEST(Config, ReadsTheControlAndCalibrationSections) {
   EXPECT_EQ(c.calibration.stationary_time, 500ms);
   EXPECT_EQ(c.calibration.average_samples, 50);
   EXPECT_EQ(c.calibration.sight_timeout, 5s);
-  EXPECT_DOUBLE_EQ(c.calibration.sigma_arcsec, 10.0);
+  EXPECT_DOUBLE_EQ(c.calibration.aim_sigma_arcsec, 10.0);
+  EXPECT_DOUBLE_EQ(c.calibration.encoder_sigma_arcsec, 20.0);  // device.encoder_sigma_arcsec's default
   EXPECT_EQ(c.calibration.model, calib::Model::tilt);
   EXPECT_DOUBLE_EQ(c.calibration.stationary_tolerance_arcsec, 4.5);
   EXPECT_EQ(c.calibration.sample_gap_timeout, 300ms);
@@ -104,12 +105,31 @@ struct BadConfig {
   const char* message;  // the whole error, or its start
 };
 
+TEST(Config, TheEncoderSigmaIsTheDevicesAndReachesTheCalibrationSession) {
+  const DaemonConfig c =
+      parse_config(R"({"device": {"serial": {"device_path": "/dev/x"}, "encoder_sigma_arcsec": 3.5},
+    "calibration": {"aim_sigma_arcsec": 0}})");
+  EXPECT_DOUBLE_EQ(c.device.encoder_sigma_arcsec, 3.5);
+  EXPECT_DOUBLE_EQ(c.calibration.encoder_sigma_arcsec, 3.5);
+  EXPECT_DOUBLE_EQ(c.calibration.aim_sigma_arcsec, 0.0);
+  const DaemonConfig defaults = parse_config(kMinimal);
+  EXPECT_DOUBLE_EQ(defaults.device.encoder_sigma_arcsec, 20.0);
+  EXPECT_DOUBLE_EQ(defaults.calibration.aim_sigma_arcsec, 15.0);
+}
+
 TEST(Config, ErrorsNameTheKeyAndTheValue) {
   const BadConfig cases[] = {
       {"{", "config: not valid JSON"},
       {"[]", "config: expected an object, got array"},
       {"{}", "config: device.serial.device_path: expected a path"},
       {R"({"device": {"serail": {}}})", "config: device.serail: unknown key"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "calibration": {"sigma_arcsec": 20}})",
+       "config: calibration.sigma_arcsec: removed; set device.encoder_sigma_arcsec (1σ of one encoder "
+       "reading, the old meaning) and calibration.aim_sigma_arcsec (1σ of centring a mark), docs/config.md"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}, "encoder_sigma_arcsec": -1}})",
+       "config: device.encoder_sigma_arcsec: expected 0..3600, got -1"},
+      {R"({"device": {"serial": {"device_path": "/dev/x"}}, "calibration": {"aim_sigma_arcsec": 4000}})",
+       "config: calibration.aim_sigma_arcsec: expected 0..3600, got 4000"},
       {R"({"device": {"serial": {"device_path": "/dev/x", "baud": 1234}}})",
        "config: device.serial.baud: expected one of"},
       {R"({"device": {"serial": {"device_path": "/dev/x", "baud": "fast"}}})",

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fieldtrack/geodesy/field_frame.hpp"
+#include "fieldtrack/protocol/problem_json.hpp"
 #include "fieldtrack/protocol/solve_json.hpp"
 #include "fieldtrack/transforms/angles.hpp"
 
@@ -39,6 +40,20 @@ TEST(ParseProblem, ReadsSigmaAndModel) {
   EXPECT_EQ(problem.value().model, calib::Model::tilt);
 }
 
+TEST(ParseProblem, ReadsEachSightingsSigmaAndWritesItBack) {
+  const auto problem = parse_problem(R"({"control_points": [], "sigma_arcsec": 10, "sightings": [
+      {"point": "A", "azimuth_deg": 1, "elevation_deg": -2, "sigma_arcsec": 18.3},
+      {"point": "B", "azimuth_deg": 3, "elevation_deg": -1}]})");
+  ASSERT_TRUE(problem) << problem.error().reason;
+  const calib::Problem& p = problem.value();
+  EXPECT_NEAR(p.sightings[0].sigma_rad, 18.3 / 3600.0 * kPi / 180.0, 1e-18);
+  EXPECT_EQ(p.sightings[1].sigma_rad, 0.0);  // the problem's 10″
+  const nlohmann::ordered_json back = problem_json(p);
+  EXPECT_NEAR(back["sightings"][0]["sigma_arcsec"].get<double>(), 18.3, 1e-12);
+  EXPECT_FALSE(back["sightings"][1].contains("sigma_arcsec"));
+  EXPECT_NEAR(back["sigma_arcsec"].get<double>(), 10.0, 1e-12);
+}
+
 struct ErrorCase {
   const char* input;
   const char* reason;
@@ -63,6 +78,10 @@ TEST(ParseProblem, ErrorsNameTheField) {
        "sightings[0].azimuth_deg: expected a number, got null"},
       {R"({"control_points": [], "sightings": [], "sigma_arcsec": -2})",
        "sigma_arcsec: expected a positive number"},
+      {R"({"control_points": [], "sightings": [{"point": "A", "azimuth_deg": 0, "elevation_deg": 0, "sigma_arcsec": 0}]})",
+       "sightings[0].sigma_arcsec: expected a positive number, got 0"},
+      {R"({"control_points": [], "sightings": [{"point": "A", "azimuth_deg": 0, "elevation_deg": 0, "sigma_arcsec": "5"}]})",
+       "sightings[0].sigma_arcsec: expected a number, got string"},
       {R"({"control_points": [], "sightings": [], "model": "Level"})",
        "model: expected \"level\", \"tilt\" or \"auto\""},
       {R"({"control_points": [], "sightings": [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]})",
@@ -191,7 +210,7 @@ TEST(SolutionToJson, FieldsAndUnits) {
   s.sigma.elevation_index_rad = kPi / 180;
   s.method = calib::Method::least_squares;
   s.rms_rad = 2 * kPi / 180 / 3600;
-  s.residuals.push_back({"P1", kPi / 180 / 3600, -kPi / 180 / 3600, 0.05, false});
+  s.residuals.push_back({"P1", kPi / 180 / 3600, -kPi / 180 / 3600, 0.05, false, 18.3 * kPi / 180 / 3600});
   s.warnings.push_back("example warning");
   const auto out = nlohmann::json::parse(solution_to_json(s));
   EXPECT_DOUBLE_EQ(out["station"]["x"].get<double>(), -48.0);
@@ -205,6 +224,7 @@ TEST(SolutionToJson, FieldsAndUnits) {
   EXPECT_NEAR(out["residuals"][0]["azimuth_arcsec"].get<double>(), 1.0, 1e-12);
   EXPECT_NEAR(out["residuals"][0]["elevation_arcsec"].get<double>(), -1.0, 1e-12);
   EXPECT_EQ(out["residuals"][0]["outlier"], false);
+  EXPECT_NEAR(out["residuals"][0]["sigma_arcsec"].get<double>(), 18.3, 1e-12);  // the a-priori σ it had
   EXPECT_EQ(out["warnings"][0], "example warning");
   // The level model carries no tilt fields.
   s.model = calib::Model::level;

@@ -73,18 +73,24 @@ std::optional<int> parse_command_line(int argc, char** argv, Options& o) {
   return std::nullopt;
 }
 
-Json daemon_config(const drivers::Simulator& simulator, const std::filesystem::path& dir,
-                   std::uint16_t track_port) {
+Json daemon_config(const drivers::Simulator& simulator, const Scenario& scenario,
+                   const std::filesystem::path& dir, std::uint16_t track_port) {
   return {{"device",
            {{"protocol", "stream"},
             {"serial", {{"device_path", simulator.path()}, {"baud", simulator.config().baud}}},
             // The latch-to-wire latency is a property of the device, configured as for a real one.
-            {"fixed_latency_us", simulator.config().latency.count()}}},
+            {"fixed_latency_us", simulator.config().latency.count()},
+            // The sighting σ the daemon assumes is the scenario's: its encoder noise and its operator.
+            {"encoder_sigma_arcsec", scenario.encoder_noise_arcsec}}},
           {"pose", {{"port", 0}}},
           {"publish", {{"port", 0}, {"destinations", {{{"address", "127.0.0.1"}, {"port", track_port}}}}}},
           {"control", {{"socket_path", (dir / "run" / "control.sock").string()}}},
           // Quick sightings for a demo: 0.3 s of stillness, 100 samples (0.1 s at 1 kHz).
-          {"calibration", {{"stationary_time_ms", 300}, {"average_samples", 100}, {"sight_timeout_s", 20}}},
+          {"calibration",
+           {{"stationary_time_ms", 300},
+            {"average_samples", 100},
+            {"sight_timeout_s", 20},
+            {"aim_sigma_arcsec", scenario.operator_pointing_sigma_arcsec}}},
           {"state_dir", (dir / "state").string()},
           {"log", {{"target", "console"}, {"level", "info"}}}};
 }
@@ -152,7 +158,7 @@ int run(const Options& options) {
   UdpSocket receiver;
   UdpSocket sender;
   const auto config_file = dir.path() / "fieldtrackd.json";
-  const Json config = daemon_config(simulator, dir.path(), receiver.port());
+  const Json config = daemon_config(simulator, scenario, dir.path(), receiver.port());
   std::ofstream(config_file) << config.dump(2) << '\n';
   const auto owned_daemon = start_daemon(options.daemon, config_file, dir.path());
   launch::DaemonProcess& daemon = *owned_daemon;

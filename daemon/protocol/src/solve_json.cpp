@@ -118,13 +118,20 @@ std::vector<calib::ControlPoint> read_control_points(const Json& value, const st
 
 calib::Sighting read_sighting(const Json& value, const std::string& path) {
   json::expect_object(value, path);
-  json::reject_unknown(value, path, {"point", "azimuth_deg", "elevation_deg"});
+  json::reject_unknown(value, path, {"point", "azimuth_deg", "elevation_deg", "sigma_arcsec"});
   calib::Sighting sighting;
   sighting.point_id = json::expect_string(json::require(value, path, "point"), json::join(path, "point"));
   sighting.encoder.azimuth_rad = deg_to_rad(
       json::expect_number(json::require(value, path, "azimuth_deg"), json::join(path, "azimuth_deg")));
   sighting.encoder.elevation_rad = deg_to_rad(
       json::expect_number(json::require(value, path, "elevation_deg"), json::join(path, "elevation_deg")));
+  if (const Json* sigma = json::optional(value, "sigma_arcsec")) {
+    const std::string at = json::join(path, "sigma_arcsec");
+    const double sigma_arcsec = json::expect_number(*sigma, at);
+    if (!(sigma_arcsec > 0.0))
+      throw json::FieldError(at + ": expected a positive number, got " + sigma->dump());
+    sighting.sigma_rad = arcsec_to_rad(sigma_arcsec);
+  }
   return sighting;
 }
 
@@ -203,6 +210,7 @@ nlohmann::ordered_json problem_json(const calib::Problem& problem) {
     sightings.push_back({{"point", s.point_id},
                          {"azimuth_deg", rad_to_deg(s.encoder.azimuth_rad)},
                          {"elevation_deg", rad_to_deg(s.encoder.elevation_rad)}});
+    if (s.sigma_rad > 0.0) sightings.back()["sigma_arcsec"] = rad_to_arcsec(s.sigma_rad);
   }
   out["sightings"] = std::move(sightings);
   out["sigma_arcsec"] = rad_to_arcsec(problem.sigma_rad);
@@ -248,6 +256,7 @@ nlohmann::ordered_json solution_json(const calib::Solution& solution) {
     residuals.push_back(nlohmann::ordered_json{{"point", r.point_id},
                                                {"azimuth_arcsec", rad_to_arcsec(r.azimuth_rad)},
                                                {"elevation_arcsec", rad_to_arcsec(r.elevation_rad)},
+                                               {"sigma_arcsec", rad_to_arcsec(r.sigma_rad)},
                                                {"normalized", r.normalized},
                                                {"outlier", r.outlier}});
   }

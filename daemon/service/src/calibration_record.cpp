@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <boost/crc.hpp>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -79,6 +80,7 @@ Ordered encode_problem(const calib::Problem& problem) {
     sightings.push_back({{"point", s.point_id},
                          {"azimuth_rad", s.encoder.azimuth_rad},
                          {"elevation_rad", s.encoder.elevation_rad}});
+    if (s.sigma_rad > 0.0) sightings.back()["sigma_rad"] = s.sigma_rad;  // absent: the problem's
   }
   return {{"model", model_name(problem.model)},
           {"sigma_rad", problem.sigma_rad},
@@ -93,7 +95,8 @@ Ordered encode_solution(const calib::Solution& solution) {
                          {"azimuth_rad", r.azimuth_rad},
                          {"elevation_rad", r.elevation_rad},
                          {"normalized", r.normalized},
-                         {"outlier", r.outlier}});
+                         {"outlier", r.outlier},
+                         {"sigma_rad", r.sigma_rad}});
   }
   return {{"model", model_name(solution.model)},
           {"method", solution.method == calib::Method::closed_form ? "closed_form" : "least_squares"},
@@ -208,9 +211,14 @@ std::vector<calib::Sighting> decode_sightings(const Json& value, const std::stri
   std::vector<calib::Sighting> sightings;
   for (std::size_t i = 0; i < value.size(); ++i) {
     const std::string p = json::index(path, i);
-    object_with(value[i], p, {"point", "azimuth_rad", "elevation_rad"});
+    object_with(value[i], p, {"point", "azimuth_rad", "elevation_rad", "sigma_rad"});
     sightings.push_back({text(value[i], p, "point"),
-                         {number(value[i], p, "azimuth_rad"), number(value[i], p, "elevation_rad")}});
+                         {number(value[i], p, "azimuth_rad"), number(value[i], p, "elevation_rad")},
+                         value[i].contains("sigma_rad") ? number(value[i], p, "sigma_rad") : 0.0});
+    if (!(sightings.back().sigma_rad >= 0.0) || !std::isfinite(sightings.back().sigma_rad)) {
+      throw FieldError(json::join(p, "sigma_rad") + ": must be finite and > 0 (or absent), got " +
+                       Json(sightings.back().sigma_rad).dump());
+    }
   }
   return sightings;
 }
@@ -232,10 +240,12 @@ std::vector<calib::Residual> decode_residuals(const Json& value, const std::stri
   std::vector<calib::Residual> residuals;
   for (std::size_t i = 0; i < value.size(); ++i) {
     const std::string p = json::index(path, i);
-    object_with(value[i], p, {"point", "azimuth_rad", "elevation_rad", "normalized", "outlier"});
+    object_with(value[i], p, {"point", "azimuth_rad", "elevation_rad", "normalized", "outlier", "sigma_rad"});
+    // Records written before per-sighting σ have none: 0 until the problem's σ fills it in.
     residuals.push_back({text(value[i], p, "point"), number(value[i], p, "azimuth_rad"),
                          number(value[i], p, "elevation_rad"), number(value[i], p, "normalized"),
-                         json::expect_bool(json::require(value[i], p, "outlier"), json::join(p, "outlier"))});
+                         json::expect_bool(json::require(value[i], p, "outlier"), json::join(p, "outlier")),
+                         value[i].contains("sigma_rad") ? number(value[i], p, "sigma_rad") : 0.0});
   }
   return residuals;
 }
@@ -385,6 +395,13 @@ CalibrationRecord decode_record(const Json& value, const std::string& path) {
   }
   record.problem = decode_problem(json::require(value, path, "problem"), json::join(path, "problem"));
   record.solution = decode_solution(json::require(value, path, "solution"), json::join(path, "solution"));
+  for (std::size_t i = 0; i < record.solution.residuals.size() && i < record.problem.sightings.size(); ++i) {
+    calib::Residual& r = record.solution.residuals[i];
+    if (r.sigma_rad == 0.0) {
+      const double own = record.problem.sightings[i].sigma_rad;
+      r.sigma_rad = own > 0.0 ? own : record.problem.sigma_rad;
+    }
+  }
   check_consistency(record);
   return record;
 }

@@ -139,6 +139,7 @@ void CalibrationService::sight(const Json& args, const std::shared_ptr<ControlRe
   const std::string point = json::expect_string(json::require(args, "args", "point"), "args.point");
   const auto timeout = read_timeout(args);
   const UnixTime now = drivers::host_now();
+  if (quantum_source_) session_.set_encoder_quantum(quantum_source_());
   SessionResult<SightProgress> started = [&]() -> SessionResult<SightProgress> {
     if (kind == SightKind::sighting) return session_.begin_sight(point, timeout, now);
     const auto live = live_calibration();

@@ -38,6 +38,10 @@ class CalibrationService {
   /// \brief About every 100 ms: timeouts, progress events, clients that went away.
   void poll(UnixTime now);
 
+  /// \brief Where the encoder's count comes from (the driver's capabilities; 0 while unknown): asked
+  /// at the start of every sight and check, whose σ it enters (calib::SightingSigma).
+  void set_encoder_quantum_source(std::function<double()> source) { quantum_source_ = std::move(source); }
+
   /// \brief Applies a new session config (SIGHUP). Only while no session or sight is active.
   /// \return empty when applied, else why not.
   std::string reconfigure(const SessionConfig& config);
@@ -67,6 +71,7 @@ class CalibrationService {
   std::optional<StoredCalibration> live_;
   std::string load_problem_;                   ///< why the daemon runs uncalibrated at start, if it does
   std::shared_ptr<ControlReply> sight_reply_;  ///< the request of the sight or check in progress
+  std::function<double()> quantum_source_;
 };
 
 }  // namespace fieldtrack::daemon

@@ -198,6 +198,8 @@ Fields<drivers::DriverConfig> device_fields() {
       section("reconnect", &D::reconnect, reconnect_fields),
       section("pelco", &D::pelco, pelco_fields),
       section("stream", &D::stream, stream_fields),
+      {"encoder_sigma_arcsec",
+       [](const Json& v, const std::string& p, D& c) { c.encoder_sigma_arcsec = json::expect_number(v, p); }},
   };
 }
 
@@ -403,8 +405,8 @@ Fields<SessionConfig> calibration_fields() {
        [](const Json& v, const std::string& p, S& c) { c.average_samples = integer<int>(v, p); }},
       duration("sight_timeout_s", &S::sight_timeout),
       duration("sample_gap_timeout_ms", &S::sample_gap_timeout),
-      {"sigma_arcsec",
-       [](const Json& v, const std::string& p, S& c) { c.sigma_arcsec = json::expect_number(v, p); }},
+      {"aim_sigma_arcsec",
+       [](const Json& v, const std::string& p, S& c) { c.aim_sigma_arcsec = json::expect_number(v, p); }},
       {"model",
        [](const Json& v, const std::string& p, S& c) {
          c.model = one_of<calib::Model>(v, p,
@@ -454,6 +456,19 @@ Fields<DaemonConfig> top_fields() {
   };
 }
 
+// calibration.sigma_arcsec was one σ for a sighting, divided by √N when averaged: that cannot say how
+// a still quantised head rounds, so it was split in two. It is refused rather than taken as either
+// part, which would silently change every σ the daemon reports.
+void refuse_removed_keys(const Json& doc) {
+  if (!doc.is_object()) return;
+  const auto calibration = doc.find("calibration");
+  if (calibration != doc.end() && calibration->is_object() && calibration->contains("sigma_arcsec")) {
+    throw json::FieldError(
+        "calibration.sigma_arcsec: removed; set device.encoder_sigma_arcsec (1σ of one encoder reading, "
+        "the old meaning) and calibration.aim_sigma_arcsec (1σ of centring a mark), docs/config.md");
+  }
+}
+
 void validate(const DaemonConfig& c) {
   if (auto e = c.device.validate()) throw json::FieldError("device." + *e);
   if (auto e = c.pose.validate()) throw json::FieldError(*e);
@@ -477,8 +492,10 @@ std::optional<std::string> LogConfig::validate() const {
 DaemonConfig parse_config(std::string_view json_text) {
   try {
     const Json doc = json::parse(json_text, "config", 16);
+    refuse_removed_keys(doc);
     DaemonConfig config;
     read_object(doc, "", config, top_fields());
+    config.calibration.encoder_sigma_arcsec = config.device.encoder_sigma_arcsec;  // one key, two users
     validate(config);
     return config;
   } catch (const json::FieldError& e) {

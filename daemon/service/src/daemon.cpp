@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <fstream>
 #include <sstream>
@@ -125,6 +126,11 @@ Daemon::Daemon(boost::asio::io_context& io, DaemonConfig config, std::filesystem
     reply->finish(status());
   });
   calibration_.register_commands(commands_);
+  // The count a sighting's readings are rounded to: it does not average down on a still head.
+  calibration_.set_encoder_quantum_source([this] {
+    const drivers::Capabilities c = driver_.capabilities();
+    return std::max(c.azimuth_resolution_rad, c.elevation_resolution_rad);
+  });
 }
 
 Daemon::~Daemon() {

@@ -92,7 +92,15 @@ std::optional<std::string> SessionConfig::validate() const {
           check_range("sample_gap_timeout_ms", sample_gap_timeout, milliseconds(100), milliseconds(60000))) {
     return e;
   }
-  if (auto e = check_range("sigma_arcsec", sigma_arcsec, 0.001, 3600.0)) return e;
+  if (auto e = check_range("aim_sigma_arcsec", aim_sigma_arcsec, 0.0, 3600.0)) return e;
+  if (!(std::isfinite(encoder_sigma_arcsec) && encoder_sigma_arcsec >= 0.0 &&
+        encoder_sigma_arcsec <= 3600.0)) {
+    return fmt::format("device.encoder_sigma_arcsec: expected 0..3600, got {:g}", encoder_sigma_arcsec);
+  }
+  if (!(aim_sigma_arcsec > 0.0 || encoder_sigma_arcsec > 0.0)) {
+    return std::string(
+        "calibration.aim_sigma_arcsec and device.encoder_sigma_arcsec: both 0; a sighting needs a σ > 0");
+  }
   if (model != calib::Model::level && model != calib::Model::tilt && model != calib::Model::automatic) {
     return fmt::format("calibration.model: expected \"level\", \"tilt\" or \"auto\", got {}",
                        static_cast<int>(model));
@@ -120,12 +128,20 @@ struct CalibrationSession::Impl {
   std::optional<Advice> advice;
   std::optional<calib::Solution> solution;
   std::optional<Sight> sight;
+  double quantum_rad = 0.0;  ///< the encoder's count, as the driver last reported it
 
+  calib::SightingSigma sighting_sigma() const {
+    return {transforms::arcsec_to_rad(config.aim_sigma_arcsec),
+            transforms::arcsec_to_rad(config.encoder_sigma_arcsec), quantum_rad};
+  }
+
+  // Each sighting carries its own σ (its N, the count when it was taken); the problem's σ is what a
+  // sighting of config().average_samples readings would have now, for the advice before any sighting.
   calib::Problem problem() const {
     calib::Problem p;
     p.control_points = points;
     p.sightings = sightings;
-    p.sigma_rad = transforms::arcsec_to_rad(config.sigma_arcsec);
+    p.sigma_rad = sighting_sigma().of_average(config.average_samples);
     p.model = config.model;
     return p;
   }
@@ -204,13 +220,15 @@ std::optional<SightOutcome> CalibrationSession::Impl::finish_if_done(detail::Sig
   }
   const AveragedAngles& a = done.tracker.result();
   if (done.kind == SightKind::check) {
-    return CheckCompleted{done.point_id, a, detail::drift_residual(done.check->live, done.check->target, a)};
+    return CheckCompleted{done.point_id, a,
+                          detail::drift_residual(done.check->live, done.check->target, a,
+                                                 sighting_sigma().of_average(a.sample_count))};
   }
   return record(done.point_id, a);
 }
 
 SightingRecorded CalibrationSession::Impl::record(const std::string& point_id, const AveragedAngles& a) {
-  sightings.push_back({point_id, a.angles});
+  sightings.push_back({point_id, a.angles, sighting_sigma().of_average(a.sample_count)});
   averaged.push_back(a);
   state = SessionState::collecting;  // a solve no longer covers every sighting
   advice = detail::make_advice(problem());
@@ -234,6 +252,12 @@ bool CalibrationSession::sight_in_progress() const {
 }
 const SessionConfig& CalibrationSession::config() const {
   return impl_->config;
+}
+void CalibrationSession::set_encoder_quantum(double quantum_rad) {
+  impl_->quantum_rad = std::isfinite(quantum_rad) && quantum_rad > 0.0 ? quantum_rad : 0.0;
+}
+calib::SightingSigma CalibrationSession::sighting_sigma() const {
+  return impl_->sighting_sigma();
 }
 
 SessionResult<Advice> CalibrationSession::start(std::vector<calib::ControlPoint> points) {

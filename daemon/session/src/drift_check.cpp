@@ -33,15 +33,15 @@ fieldtrack::Result<DriftTarget, std::string> drift_target(const calib::ControlPo
   return DriftTarget{model, point.position_m};
 }
 
-// Residual against the live calibration; its σ combines the averaged sighting (σ/√n) with the
-// calibration covariance propagated through the observation Jacobian, J·C·Jᵀ.
+// Residual against the live calibration; its σ combines the averaged sighting's (the sighting σ
+// model: aim, encoder noise over n, the count's rounding, which a still head never averages down) with
+// the calibration covariance propagated through the observation Jacobian, J·C·Jᵀ.
 CheckResult drift_residual(const LiveCalibration& live, const DriftTarget& target,
-                           const AveragedAngles& averaged) {
+                           const AveragedAngles& averaged, double sighting_rad) {
   const calib::PredictedAngles predicted = calib::predict_angles(live.station, target.model, target.point_m);
   const transforms::AzEl residual = calib::angle_residual(averaged.angles, predicted.encoder);
   const Eigen::Matrix2d from_calibration =
       predicted.J_angles_state * live.covariance * predicted.J_angles_state.transpose();
-  const double sighting_rad = live.sigma_rad / std::sqrt(static_cast<double>(averaged.sample_count));
 
   CheckResult r;
   r.predicted = predicted.encoder;

@@ -26,8 +26,10 @@ struct DriftTarget {
 fieldtrack::Result<DriftTarget, std::string> drift_target(const calib::ControlPoint& point,
                                                           const LiveCalibration& live);
 
-/// \brief Observed \p averaged minus the prediction of \p live for \p target, with its σ per axis.
+/// \brief Observed \p averaged minus the prediction of \p live for \p target, with its σ per axis:
+/// \p sighting_sigma_rad (calib::SightingSigma::of_average of the readings averaged) combined with
+/// the calibration's own.
 CheckResult drift_residual(const LiveCalibration& live, const DriftTarget& target,
-                           const AveragedAngles& averaged);
+                           const AveragedAngles& averaged, double sighting_sigma_rad);
 
 }  // namespace fieldtrack::daemon::detail

@@ -90,6 +90,9 @@ struct DriverConfig {
   ReconnectConfig reconnect;
   PelcoConfig pelco;
   StreamConfig stream;
+  /// 1σ of the random noise of one encoder reading, per axis (arcsec). The drivers do not use it: it is
+  /// the device's part of the daemon's σ models (calib::SightingSigma, docs/config.md).
+  double encoder_sigma_arcsec = 20.0;
 
   /// \brief nullopt if valid, else the first error, naming the field ("serial.baud: ...").
   std::optional<std::string> validate() const;

@@ -36,6 +36,7 @@
 
 #include "fieldtrack/calib/problem.hpp"
 #include "fieldtrack/calib/result.hpp"
+#include "fieldtrack/calib/sighting_sigma.hpp"
 #include "fieldtrack/session/session_types.hpp"
 #include "fieldtrack/transforms/encoder_history.hpp"
 #include "fieldtrack/transforms/result.hpp"
@@ -55,8 +56,12 @@ struct SessionConfig {
   std::chrono::seconds sight_timeout{60};
   /// A sight fails when no encoder sample arrives for this long.
   std::chrono::milliseconds sample_gap_timeout{2000};
-  /// 1σ of one sighting, both axes: the `sigma_arcsec` of the solved problem (interfaces.md §1).
-  double sigma_arcsec = 20.0;
+  /// The sighting σ (calib::SightingSigma, docs/config.md): σ² = aim² + encoder²/N + q²/12 for the N
+  /// readings averaged, q the driver's count (CalibrationSession::set_encoder_quantum). 1σ of centring
+  /// a mark in the camera, per axis (`calibration.aim_sigma_arcsec`).
+  double aim_sigma_arcsec = 15.0;
+  /// 1σ of the random noise of one encoder reading, per axis (`device.encoder_sigma_arcsec`).
+  double encoder_sigma_arcsec = 20.0;
   calib::Model model = calib::Model::level;
 
   /// \return the first invalid key with its range, e.g. "calibration.average_samples: expected
@@ -119,7 +124,7 @@ using SightOutcome = std::variant<SightingRecorded, CheckCompleted, SightFailed>
 
 /// \brief What commit hands to the daemon core: persist it, then swap it into the live path.
 struct CommitCandidate {
-  calib::Problem problem;                 ///< control points, every sighting, sigma and model
+  calib::Problem problem;                 ///< control points, every sighting with its σ, and model
   calib::Solution solution;               ///< calib::solve(problem), fresh
   std::vector<AveragedAngles> sightings;  ///< per sighting of problem, how it was averaged
   UnixTime committed_at{};
@@ -159,6 +164,12 @@ class CalibrationSession {
   SessionState state() const;
   bool sight_in_progress() const;
   const SessionConfig& config() const;
+
+  /// \brief The encoder's count (Capabilities::azimuth/elevation_resolution_rad, the larger), 0 while
+  /// the driver does not know it. It enters the σ of the sightings and checks taken from now on.
+  void set_encoder_quantum(double quantum_rad);
+  /// \brief The sighting σ model now: config's aim and encoder σ, the encoder quantum last set.
+  calib::SightingSigma sighting_sigma() const;
 
   /// \brief `calib start --points FILE`: begins a session with these points (ids unique and
   /// non-empty, coordinates finite, at least 2). Does not replace an active session: abort it first.

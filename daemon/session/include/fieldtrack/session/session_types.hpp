@@ -106,7 +106,7 @@ struct CheckResult {
   /// 1σ of the residual: sighting_sigma_arcsec combined with the calibration's own, per axis.
   double azimuth_sigma_arcsec = 0.0;
   double elevation_sigma_arcsec = 0.0;
-  double sighting_sigma_arcsec = 0.0;             ///< sigma / sqrt(samples averaged)
+  double sighting_sigma_arcsec = 0.0;             ///< calib::SightingSigma::of_average(samples averaged)
   double azimuth_calibration_sigma_arcsec = 0.0;  ///< sqrt(J C Jᵀ), azimuth
   double elevation_calibration_sigma_arcsec = 0.0;
   double normalized = 0.0;  ///< max over both axes of |residual| / sigma
@@ -122,7 +122,7 @@ enum class SightFailureCode {
 struct LiveCalibration {
   transforms::StationPose station;
   Eigen::MatrixXd covariance;                       ///< 4x4 (level) or 7x7 (tilt), Param order
-  double sigma_rad = 0.0;                           ///< 1σ of one encoder reading, both axes
+  double sigma_rad = 0.0;                           ///< the solved problem's a-priori σ (validated only)
   std::vector<calib::ControlPoint> control_points;  ///< where POINT ids are looked up
 };
 
