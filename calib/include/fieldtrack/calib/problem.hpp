@@ -55,9 +55,9 @@ struct Residual {
   std::string point_id;
   double azimuth_rad = 0.0;  // wrapped into (-pi, pi]
   double elevation_rad = 0.0;
-  double sigma_rad = 0.0;   // the a-priori 1σ it was weighted with (its own, or the Problem's)
   double normalized = 0.0;  // max(|azimuth|, |elevation|) / sigma_rad
   bool outlier = false;     // flagged by data snooping and left out of the reported fit
+  double sigma_rad = 0.0;   // the a-priori 1σ it was weighted with (its own, or the Problem's)
 };
 
 /// \brief The global model test of a fit: is the scatter of the kept sightings' residuals what their
