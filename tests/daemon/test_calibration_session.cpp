@@ -714,6 +714,61 @@ TEST(CalibrationSession, AMisfitSolutionIsCommittedOnlyWhenForced) {
   }
 }
 
+// The default model is auto: with 3 points the advice is the level model's (tilt needs 4), and once the
+// sightings show the tilt, the advice predicts the tilt model the solve takes, never a level fiction.
+TEST(CalibrationSession, TheDefaultAutoModelAdvisesWithTheModelTheSolveTakes) {
+  ASSERT_EQ(SessionConfig{}.model, calib::Model::automatic);
+  transforms::StationPose truth = runway_station();
+  truth.tilt_x_rad = transforms::deg_to_rad(0.05);
+  truth.tilt_y_rad = transforms::deg_to_rad(-0.03);
+  truth.elevation_index_rad = transforms::deg_to_rad(0.02);
+  const std::vector<calib::ControlPoint> marks = {
+      {"P1", {0, -150, 0}},   {"P2", {0, -40, 0}},   {"P3", {0, 60, 0}},     {"P4", {0, 400, 0}},
+      {"P5", {22, -80, 0.2}}, {"P6", {22, 20, 0.1}}, {"P7", {22, 150, 0.3}}, {"P8", {-30, 250, 0.4}}};
+  CalibrationSession session{SessionConfig{}};
+  ASSERT_TRUE(session.start(marks));
+  SampleStream stream(200.0, 73);
+  AzEl pointing{0.0, 0.0};
+  const auto expected_heading_sigma = [&](calib::Model model) {
+    calib::Problem p;  // the session's problem, as the advice solves it
+    p.control_points = marks;
+    p.sightings = session.status().sightings;
+    p.sigma_rad = session.sighting_sigma().of_average(session.config().average_samples);
+    p.model = calib::Model::automatic;
+    const calib::Solution provisional = calib::solve(p).value();
+    EXPECT_EQ(provisional.model, model) << provisional.model_choice;
+    std::vector<calib::PlannedPoint> plan;
+    for (const auto& m : marks) {
+      int n = 0;
+      for (const auto& r : provisional.residuals) n += r.point_id == m.id && !r.outlier ? 1 : 0;
+      plan.push_back({m.position_m, n});
+    }
+    const double sigma = session.sighting_sigma().of_average(session.config().average_samples);
+    return calib::predict(provisional.station, model, plan, sigma).value().heading_sigma_rad;
+  };
+  Advice advice;
+  for (const std::string id : {"P1", "P4", "P5"}) {
+    const SightingRecorded r = recorded(sight_point(session, stream, truth, marks, id, pointing));
+    pointing = r.averaged.angles;
+    advice = r.advice;
+  }
+  ASSERT_TRUE(advice.predicted) << advice.summary;
+  EXPECT_NEAR(advice.heading_sigma_rad, expected_heading_sigma(calib::Model::level),
+              1e-6 * advice.heading_sigma_rad);
+  for (const std::string id : {"P2", "P3", "P6", "P7", "P8"}) {
+    const SightingRecorded r = recorded(sight_point(session, stream, truth, marks, id, pointing));
+    pointing = r.averaged.angles;
+    advice = r.advice;
+  }
+  ASSERT_TRUE(advice.predicted) << advice.summary;
+  EXPECT_NEAR(advice.heading_sigma_rad, expected_heading_sigma(calib::Model::tilt),
+              1e-6 * advice.heading_sigma_rad);
+  const auto solved = session.solve();
+  ASSERT_TRUE(solved) << solved.error().reason;
+  EXPECT_EQ(solved.value().model, calib::Model::tilt);
+  EXPECT_FALSE(solved.value().model_misfit());
+}
+
 TEST(CalibrationSession, AbortEndsTheSessionAndTheSight) {
   SampleStream stream(1000.0, 71);
   CalibrationSession session = make(Setup::with_sightings, stream);

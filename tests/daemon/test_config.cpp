@@ -97,7 +97,7 @@ TEST(Config, ReadsTheControlAndCalibrationSections) {
   EXPECT_EQ(defaults.control.socket_path, "/run/fieldtrack/control.sock");
   EXPECT_TRUE(defaults.control.allowed_gids.empty());
   EXPECT_EQ(defaults.calibration.average_samples, 200);
-  EXPECT_EQ(defaults.calibration.model, calib::Model::level);
+  EXPECT_EQ(defaults.calibration.model, calib::Model::automatic);
 }
 
 struct BadConfig {

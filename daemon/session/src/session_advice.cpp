@@ -98,8 +98,10 @@ void advise_predicted(const calib::Problem& problem, Advice& out, const calib::S
     }
   }
   const double sigma_rad = problem.sigma_rad;
-  const calib::Result<calib::Prediction> now =
-      calib::predict(provisional.station, problem.model, plan, sigma_rad);
+  // The model the provisional solve took (with `auto`, level until the sightings show tilt): the advice
+  // predicts the calibration that solve would commit, never Model::automatic itself.
+  const calib::Model model = provisional.model;
+  const calib::Result<calib::Prediction> now = calib::predict(provisional.station, model, plan, sigma_rad);
   out.warnings = provisional.warnings;
   if (!now) {
     out.provisional_error = now.error().reason;
@@ -117,12 +119,12 @@ void advise_predicted(const calib::Problem& problem, Advice& out, const calib::S
   out.meets_heading = p.meets_heading;
   out.meets_distance = p.meets_distance;
   out.meets_requirement = p.meets_requirement();
-  const bool no_redundancy = 2 * kept <= calib::parameter_count(problem.model);
+  const bool no_redundancy = 2 * kept <= calib::parameter_count(model);
   const double score = std::max(p.heading_sigma_rad / calib::kHeadingRequirementRad,
                                 p.relative_distance_sigma / calib::kRelativeDistanceRequirement);
 
   const std::vector<calib::NextSighting> ranked =
-      calib::rank_next_sighting(provisional.station, problem.model, plan, sigma_rad);
+      calib::rank_next_sighting(provisional.station, model, plan, sigma_rad);
   const bool have_next = !ranked.empty() && ranked.front().determined;
   const bool improves = have_next && ranked.front().score < (1.0 - kWorthwhileImprovement) * score;
   out.another_point_helps = !out.meets_requirement || no_redundancy || improves;

@@ -62,7 +62,9 @@ struct SessionConfig {
   double aim_sigma_arcsec = 15.0;
   /// 1σ of the random noise of one encoder reading, per axis (`device.encoder_sigma_arcsec`).
   double encoder_sigma_arcsec = 20.0;
-  calib::Model model = calib::Model::level;
+  /// `auto` (docs/solve.md, "Choosing the model"): level, or tilt where the sightings show the
+  /// turntable is not level; below 4 distinct points always level.
+  calib::Model model = calib::Model::automatic;
 
   /// \return the first invalid key with its range, e.g. "calibration.average_samples: expected
   ///         1..100000, got 0"; nullopt when valid.
