@@ -61,11 +61,11 @@ struct Residual {
 };
 
 /// \brief The global model test of a fit: is the scatter of the kept sightings' residuals what their
-/// a-priori σ says? χ² = Σ (r/σ)² over the kept components follows χ²(redundancy) when the model
-/// fits and σ is right; the test fails at the 5 % level.
+/// a-priori σ says? χ² = Σ (r/σᵢ)² over the kept components, each with its sighting's σ, follows
+/// χ²(redundancy) when the model fits and σ is right; the test fails at the 5 % level.
 struct GlobalTest {
   int redundancy = 0;            ///< kept components − parameters; 0: nothing can be tested
-  double chi2 = 0.0;             ///< Σ (r/σ)² over the kept components
+  double chi2 = 0.0;             ///< Σ (r/σᵢ)² over the kept components
   double variance_factor = 0.0;  ///< σ̂₀² = χ² / redundancy, about 1 when all is well
   double critical = 0.0;         ///< the 95 % quantile of χ²(redundancy)
 
