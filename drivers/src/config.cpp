@@ -73,6 +73,20 @@ std::optional<std::string> StreamConfig::validate() const {
   return std::nullopt;
 }
 
+std::chrono::nanoseconds DriverConfig::round_trip() const {
+  // Pelco-D: 7 + 7 bytes; FLIR PTU: "PP " and "* -1234567\r\n" at the longest.
+  constexpr std::int64_t kCharacters = 14;
+  return kCharacters * serial.character_time() + fixed_latency;
+}
+
+std::chrono::nanoseconds DriverConfig::poll_cycle() const {
+  return std::max<std::chrono::nanoseconds>(round_trip(), poll_period);
+}
+
+std::chrono::nanoseconds DriverConfig::gap_after_lost_reply() const {
+  return std::max<std::chrono::nanoseconds>(reply_timeout, poll_period) + 2 * poll_cycle();
+}
+
 std::optional<std::string> DriverConfig::validate() const {
   if (auto e = serial.validate()) return e;
   if (auto e = azimuth.validate("azimuth")) return e;
@@ -83,6 +97,12 @@ std::optional<std::string> DriverConfig::validate() const {
     return got("reply_timeout_ms", "1..10000", reply_timeout.count());
   if (fixed_latency.count() < 0 || fixed_latency > std::chrono::seconds(1))
     return got("fixed_latency_us", "0..1000000", fixed_latency.count());
+  if (protocol != Protocol::kStream && reply_timeout <= round_trip()) {
+    std::ostringstream s;
+    s << "more than a query's round trip (" << std::chrono::duration<double, std::milli>(round_trip()).count()
+      << " ms at " << serial.baud << " baud with fixed_latency_us)";
+    return got("reply_timeout_ms", s.str(), reply_timeout.count());
+  }
   if (auto e = reconnect.validate()) return e;
   // Every section, whichever protocol is chosen: a bad value waiting in an unused section would
   // surface only the day someone switches protocol.

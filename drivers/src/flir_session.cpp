@@ -34,13 +34,7 @@ class FlirSession final : public PolledSession<flir::ReplyParser, Pending> {
   }
 
   void on_timer(SteadyTime now) override {
-    if (const auto late = expired(now)) {
-      const Cmd cmd = late->cmd;
-      if (cmd == Cmd::kTerse || cmd == Cmd::kNoEcho || cmd == Cmd::kPanRes || cmd == Cmd::kTiltRes) {
-        on_open(now);  // no usable handshake: start it again
-        return;
-      }
-    }
+    if (handshake_expired(now)) return;
     pump(now);
   }
 
@@ -75,6 +69,18 @@ class FlirSession final : public PolledSession<flir::ReplyParser, Pending> {
  private:
   bool ready() const { return pan_res_arcsec_ > 0.0 && tilt_res_arcsec_ > 0.0; }
 
+  /// \brief If the query in flight expired by \p now and was part of the handshake, starts the
+  /// handshake again (there is no usable one) and returns true.
+  bool handshake_expired(SteadyTime now) {
+    const auto late = expired(now);
+    if (!late) return false;
+    const Cmd cmd = late->cmd;
+    if (cmd != Cmd::kTerse && cmd != Cmd::kNoEcho && cmd != Cmd::kPanRes && cmd != Cmd::kTiltRes)
+      return false;
+    on_open(now);
+    return true;
+  }
+
   void pump(SteadyTime now) {
     if (in_flight()) return;
     if (queue_.empty() && ready()) {
@@ -94,8 +100,15 @@ class FlirSession final : public PolledSession<flir::ReplyParser, Pending> {
       host_.device_message(r.kind == flir::ReplyKind::kPanLimit ? "pan limit" : "tilt limit");
       return;
     }
+    // A reply to nothing in flight, one read after its query's deadline or one that began before
+    // the query in flight was sent answers an older query: order is lost, drop it.
+    if (handshake_expired(rx)) return unsolicited();
+    if (!answers_in_flight(rx, r.end_offset, r.length)) {
+      unsolicited();
+      pump(rx);
+      return;
+    }
     const auto p = answered();
-    if (!p) return reject();  // a reply to nothing (late after a timeout): order is lost, drop it
     if (r.kind == flir::ReplyKind::kError) {
       ++host_.counters().device_errors;
       host_.device_message("'" + p->text + "': " + r.text);

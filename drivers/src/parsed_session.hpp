@@ -18,9 +18,19 @@ class ParsedSession : public Session {
   using Frame = std::remove_cvref_t<decltype(*std::declval<Parser&>().next())>;
 
   void on_bytes(std::span<const std::uint8_t> bytes, SteadyTime rx) final {
+    std::uint64_t failed = parser_.stats().checksum_errors;
     parser_.push(bytes);
     pushed_ += bytes.size();
-    while (auto frame = parser_.next()) handle(*frame, rx);
+    for (;;) {
+      auto frame = parser_.next();
+      // A candidate that failed its check lay before the frame next() returned, if any.
+      if (const std::uint64_t now_failed = parser_.stats().checksum_errors; now_failed != failed) {
+        failed = now_failed;
+        corrupted(rx);
+      }
+      if (!frame) break;
+      handle(*frame, rx);
+    }
   }
 
   ParseStats parse_stats() const final {
@@ -36,6 +46,8 @@ class ParsedSession : public Session {
 
   /// \brief One decoded frame; \p rx is when the read that completed it returned.
   virtual void handle(const Frame& frame, SteadyTime rx) = 0;
+  /// \brief A frame-shaped run of bytes failed the protocol's check (a corrupted reply, as a rule).
+  virtual void corrupted(SteadyTime /*rx*/) {}
 
   /// \brief When the last byte of the frame ending at stream offset \p end_offset arrived.
   SteadyTime frame_end(SteadyTime rx, std::uint64_t end_offset) const {

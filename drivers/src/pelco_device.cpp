@@ -20,6 +20,18 @@ class PelcoDevice final : public BinaryDevice {
     while (auto f = parser_.next()) handle(*f, arrival);
   }
 
+  std::optional<DeviceFrame> second_controller(SteadyTime latch) override {
+    const Reading r = host_.read_encoders(latch);
+    const auto query = pelco::query_pan(config_.pelco.address);
+    const auto reply = pelco::encode(config_.pelco.address, 0, pelco::kReplyPan,
+                                     pelco::pan_to_centideg(r.azimuth_deg + 40.0));
+    DeviceFrame out;
+    out.bytes.assign(query.begin(), query.end());
+    out.bytes.insert(out.bytes.end(), reply.begin(), reply.end());
+    out.faultable = false;
+    return out;
+  }
+
   DeviceFrame encode(const Job& job) override {
     const Reading r = host_.read_encoders(job.latch);
     const bool pan = job.kind == kPan;

@@ -1,5 +1,7 @@
 // The Pelco-D conversation: poll pan and tilt alternately, one query in flight, as fast as the
 // line allows (or at the configured poll period), and pair the replies into samples.
+#include <utility>
+
 #include "fieldtrack/transforms/angles.hpp"
 #include "pelco_d.hpp"
 #include "polled_session.hpp"
@@ -15,6 +17,7 @@ class PelcoSession final : public PolledSession<pelco::Parser, Axis> {
 
   void on_open(SteadyTime now) override {
     restart(now);
+    foreign_query_seen_ = false;
     poll_pan_next();
     on_timer(now);
   }
@@ -57,20 +60,43 @@ class PelcoSession final : public PolledSession<pelco::Parser, Axis> {
     send(*axis, *axis == Axis::kPan ? pelco::query_pan(a) : pelco::query_tilt(a), now);
   }
 
+  // Only the reply to the query in flight is a reading. Anything else well-formed (another
+  // head's reply, a second controller's traffic, a reply after its query timed out) is
+  // unsolicited. A query on the line is a second controller's (this driver's own are not echoed
+  // back by an RS-485 adapter), and the reply after it is its answer, not ours. A reply to the
+  // query in flight whose value is garbled is a framing error; the next query then goes out at
+  // once, as it does after a reply that failed its checksum.
   void handle(const pelco::Frame& f, SteadyTime rx) override {
     const bool pan = f.cmd2 == pelco::kReplyPan;
-    if (f.address != config_.pelco.address || f.cmd1 != 0 || !(pan || f.cmd2 == pelco::kReplyTilt) ||
-        f.data() >= 36000)
-      return reject();
-    const auto deg = pan ? std::optional<double>(pelco::pan_from_centideg(f.data()))
-                         : pelco::tilt_from_centideg(f.data(), config_.pelco.max_down_deg);
-    if (!deg) return reject();
+    const bool position =
+        f.address == config_.pelco.address && f.cmd1 == 0 && (pan || f.cmd2 == pelco::kReplyTilt);
+    const bool foreign_query = f.cmd1 == 0 && (f.cmd2 == pelco::kQueryPan || f.cmd2 == pelco::kQueryTilt);
+    const bool foreign_reply = std::exchange(foreign_query_seen_, foreign_query) && position;
     const Axis axis = pan ? Axis::kPan : Axis::kTilt;
-    if (in_flight() == axis) {
-      answered();
-      send_poll(rx);
+    if (!position || foreign_reply || !answers_in_flight(rx, f.end_offset, pelco::kFrameSize) ||
+        in_flight() != axis) {
+      unsolicited();
+      if (!in_flight()) send_poll(rx);
+      return;
     }
-    reading(axis, *deg, rx, f.end_offset, pelco::kFrameSize);
+    answered();
+    const auto deg = f.data() >= 36000 ? std::nullopt
+                     : pan             ? std::optional<double>(pelco::pan_from_centideg(f.data()))
+                                       : pelco::tilt_from_centideg(f.data(), config_.pelco.max_down_deg);
+    if (deg) {
+      reading(axis, *deg, rx, f.end_offset, pelco::kFrameSize);
+    } else {
+      reject();
+    }
+    send_poll(rx);
+  }
+
+  bool foreign_query_seen_ = false;  // the last frame was another controller's query
+
+  void corrupted(SteadyTime rx) override {
+    if (!in_flight()) return;
+    answered();  // its reply is lost: ask again now rather than at the deadline
+    send_poll(rx);
   }
 };
 

@@ -3,8 +3,18 @@
 // configured poll period, and the axis readings paired into samples (polled_pairing.hpp). A
 // protocol's session keeps only its own words: what a query is on the wire, and which reply
 // answers it.
+//
+// Pairing replies with queries (docs/drivers.md, "Polled protocols: replies and time"): only a
+// reply to the query in flight, whose first byte came after the query's last byte left and which
+// arrived before the query's deadline, is a reading; anything else well-formed is unsolicited,
+// counted and dropped (a second controller on the bus, a reply read after its query timed out).
+// A reading's encoders latched after the query's last byte left (lo) and no later than the reply's
+// arrival less its transmission time and fixed_latency (hi): it is stamped at the middle of
+// [lo, hi], with half the width as its uncertainty, so a reply read late is stamped at most that
+// far off and says so.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <span>
@@ -38,6 +48,7 @@ class PolledSession : public ParsedSession<Parser> {
   void send(Query query, std::span<const std::uint8_t> bytes, SteadyTime now) {
     this->host_.send(bytes);
     in_flight_ = std::move(query);
+    query_end_ = now + this->timing_.character_time * static_cast<std::int64_t>(bytes.size());
     deadline_ = now + this->config_.reply_timeout;
   }
   const std::optional<Query>& in_flight() const { return in_flight_; }
@@ -50,6 +61,22 @@ class PolledSession : public ParsedSession<Parser> {
     ++this->host_.counters().timeouts;
     return answered();
   }
+  /// \brief Whether a reply of \p length bytes ending at \p end_offset, read at \p rx, can answer
+  /// the query in flight: it must have begun after the query's last byte left (a reply that began
+  /// earlier answers an older query) and arrived before the query's deadline (checked first, with
+  /// expired(), so that a late reply finds nothing in flight).
+  bool answers_in_flight(SteadyTime rx, std::uint64_t end_offset, std::size_t length) {
+    expired(rx);
+    if (!in_flight_) return false;
+    const SteadyTime first_byte =
+        this->frame_end(rx, end_offset) - this->timing_.character_time * static_cast<std::int64_t>(length);
+    return first_byte >= query_end_;
+  }
+  /// \brief A well-formed frame that answers nothing in flight: counted and dropped.
+  void unsolicited() {
+    ++this->host_.counters().unsolicited;
+    this->discard();
+  }
 
   /// \brief The axis to poll if a position poll is due at \p now (and then the next is scheduled).
   std::optional<Axis> poll_due(SteadyTime now) {
@@ -61,12 +88,16 @@ class PolledSession : public ParsedSession<Parser> {
   }
   void poll_pan_next() { next_axis_ = Axis::kPan; }
 
-  /// \brief One axis reading from a reply of \p length bytes ending at \p end_offset; delivers the
-  /// sample it completes, if any.
+  /// \brief One axis reading from the reply (of \p length bytes ending at \p end_offset) to the
+  /// query last sent; delivers the sample it completes, if any. Stamped at the middle of the
+  /// interval in which the encoders can have latched (see the top of this file).
   void reading(Axis axis, double deg, SteadyTime rx, std::uint64_t end_offset, std::size_t length) {
     const SteadyTime end = this->frame_end(rx, end_offset);
-    const SteadyTime latched = this->timing_.latched(end, length);
-    if (auto sample = pairing_.push(axis, latched, end, deg)) this->host_.deliver(*sample);
+    const SteadyTime lo = query_end_;
+    // A reply quicker than fixed_latency allows (set too high) leaves lo as the one bound.
+    const SteadyTime hi = std::max(this->timing_.latched(end, length), lo);
+    const auto half = (hi - lo) / 2;
+    if (auto sample = pairing_.push(axis, lo + half, end, deg, half)) this->host_.deliver(*sample);
   }
 
   /// \brief Samples per second when one poll takes \p cycle on the line, or the poll period if longer.
@@ -78,6 +109,7 @@ class PolledSession : public ParsedSession<Parser> {
  private:
   PolledPairing pairing_;
   std::optional<Query> in_flight_;
+  SteadyTime query_end_{};  // when the last byte of the query last sent left, at the earliest
   SteadyTime deadline_{};
   SteadyTime next_poll_{};
   Axis next_axis_ = Axis::kPan;

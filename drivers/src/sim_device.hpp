@@ -73,6 +73,10 @@ class Device {
   /// \brief When tick() next has something to do; nullopt for a device that only answers.
   virtual std::optional<SteadyTime> next_tick() const { return std::nullopt; }
   virtual DeviceFrame encode(const Job& job) = 0;
+  /// \brief A second controller's query and the head's answer to it, as both appear on a shared
+  /// bus, the answer's encoders read at \p latch and reported 40 degrees off; nullopt for a
+  /// protocol without a bus.
+  virtual std::optional<DeviceFrame> second_controller(SteadyTime /*latch*/) { return std::nullopt; }
   /// \brief One byte of line noise that cannot start a frame.
   virtual std::uint8_t garbage_byte(std::mt19937_64& rng) const = 0;
   /// \brief \p byte altered so that the frame it is in fails the protocol's check.

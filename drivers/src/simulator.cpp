@@ -103,6 +103,15 @@ class Simulator::Impl final : public sim::DeviceHost {
     return link_.plugged();
   }
   // Faults and motion are reached under the one mutex; the device thread holds it while it works.
+  void stall(std::chrono::nanoseconds d) {
+    std::lock_guard lock(mutex_);
+    line_.hold_until(std::chrono::steady_clock::now() + d);
+    wake();
+  }
+  void inject_second_controller(int count) {
+    std::lock_guard lock(mutex_);
+    second_controller_ += count;
+  }
   template <class F>
   void with_faults(F f) {
     std::lock_guard lock(mutex_);
@@ -170,6 +179,7 @@ class Simulator::Impl final : public sim::DeviceHost {
   std::unique_ptr<sim::Device> device_;
   std::deque<sim::Job> jobs_;
   std::deque<std::pair<std::uint32_t, SteadyTime>> latches_;
+  int second_controller_ = 0;  // second-controller exchanges still owed
   bool want_plugged_ = true;
   std::uint64_t plug_request_ = 0;
   std::uint64_t plug_done_ = 0;
@@ -260,6 +270,13 @@ void Simulator::Impl::produce(SteadyTime now) {
     const SteadyTime due =
         job.latch + config_.latency + char_time_ * static_cast<std::int64_t>(frame.bytes.size());
     faults_.emit(std::move(frame), due, *device_, line_);
+    if (second_controller_ > 0) {
+      if (auto foreign = device_->second_controller(due)) {
+        --second_controller_;
+        const auto length = static_cast<std::int64_t>(foreign->bytes.size());
+        line_.queue({due + char_time_ * length, std::move(foreign->bytes)});
+      }
+    }
   }
 }
 
@@ -303,6 +320,12 @@ void Simulator::inject_corrupted_frames(int count) {
 }
 void Simulator::set_fault_rates(FaultRates rates) {
   impl_->with_faults([&](sim::Faults& f) { f.set_rates(rates); });
+}
+void Simulator::stall(std::chrono::nanoseconds duration) {
+  impl_->stall(duration);
+}
+void Simulator::inject_second_controller(int count) {
+  impl_->inject_second_controller(count);
 }
 transforms::AzEl Simulator::true_angles(UnixTime t) const {
   return impl_->true_angles(t);

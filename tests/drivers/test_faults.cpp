@@ -79,7 +79,7 @@ TEST_P(Corruption, CountersMatchInjectionsAndNoBadSampleIsDelivered) {
       EXPECT_EQ(checksum, corrupted);
       EXPECT_EQ(framing, 0u);
       EXPECT_EQ(skipped, garbage + 7 * corrupted);
-      EXPECT_EQ(after.timeouts - before.timeouts, corrupted);  // a corrupted reply is no reply
+      EXPECT_EQ(after.timeouts - before.timeouts, 0u);  // a corrupted reply is asked again at once
       break;
     case Protocol::kFlirPtu:  // no checksum: a garbled number is a framing error
       EXPECT_EQ(checksum, 0u);

@@ -77,16 +77,20 @@ class Player {
   }
 
  private:
+  // A command's last byte reaches a real device only its transmission time after the host wrote
+  // it (the pty delivers it at once): the answer cannot begin before that, and the driver checks.
   bool wait_command() {
     for (;;) {
       if (protocol_ == Protocol::kPelcoD && pending_.size() >= 7) {
         pending_.erase(0, 7);
+        std::this_thread::sleep_for(char_time_ * 7);
         return true;
       }
       if (protocol_ == Protocol::kFlirPtu) {
         const auto space = pending_.find(' ');
         if (space != std::string::npos) {
           pending_.erase(0, space + 1);
+          std::this_thread::sleep_for(char_time_ * static_cast<std::int64_t>(space + 1));
           return true;
         }
       }
@@ -162,7 +166,7 @@ TEST_P(Replay, DecodesToGolden) {
     counters = rig.status().counters;
   }
 
-  ASSERT_EQ(samples.size(), golden.size() - 1);
+  ASSERT_EQ(samples.size(), golden.size() - 1) << counters_line(counters);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
     std::istringstream g(golden[i]);

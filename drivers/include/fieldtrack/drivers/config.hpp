@@ -83,13 +83,26 @@ struct DriverConfig {
   /// Polled protocols: minimum period between two position queries; zero polls as fast as the
   /// line allows (docs/drivers.md lists the resulting rates per baud).
   std::chrono::microseconds poll_period{0};
-  /// A query unanswered for this long is dropped and counted as a timeout.
-  std::chrono::milliseconds reply_timeout{250};
+  /// A query unanswered for this long is dropped and counted as a timeout. Long enough for the
+  /// slowest line's round trip (58 ms at 2400 baud) and short enough that one lost reply opens no
+  /// gap under the default live.max_gap_ms of 250 (gap_after_lost_reply()).
+  std::chrono::milliseconds reply_timeout{100};
   /// Time from the device latching its encoders to the first bit on the wire.
   std::chrono::microseconds fixed_latency{0};
   ReconnectConfig reconnect;
   PelcoConfig pelco;
   StreamConfig stream;
+
+  /// \brief Polled protocols: a query and its reply on the line (at most 14 characters at the
+  /// configured baud and framing) plus fixed_latency.
+  std::chrono::nanoseconds round_trip() const;
+  /// \brief Polled protocols: the time from one reading to the next, the round trip or the poll
+  /// period if that is longer.
+  std::chrono::nanoseconds poll_cycle() const;
+  /// \brief Polled protocols: how far apart the two samples around one lost reply lie,
+  /// max(reply_timeout, poll_period) + 2 poll cycles (docs/drivers.md, "Polled protocols"). One
+  /// lost reply opens no gap in the encoder history while this is below live.max_gap_ms.
+  std::chrono::nanoseconds gap_after_lost_reply() const;
 
   /// \brief nullopt if valid, else the first error, naming the field ("serial.baud: ...").
   std::optional<std::string> validate() const;

@@ -43,6 +43,7 @@ struct Counters {
   std::uint64_t open_failures = 0;     // failed attempts to open the configured path
   std::uint64_t writes_dropped = 0;    // commands not sent: the line was closed or its queue full
   std::uint64_t bad_device_times = 0;  // streaming protocol: frames whose device time no clock can have
+  std::uint64_t unsolicited = 0;       // polled protocols: well-formed frames that answer no query in flight
 };
 
 /// How far the samples' host times can be trusted (docs/drivers.md, "Time stamps").

@@ -99,6 +99,14 @@ class Simulator {
   void inject_split_frames(int count);
   void inject_corrupted_frames(int count);
   void set_fault_rates(FaultRates rates);
+  /// \brief Holds every byte the device sends for \p duration from now, as a loaded kernel holds
+  /// tty bytes from their reader, then releases them in one burst. The device meanwhile latches,
+  /// answers and streams on its own clock, so the held frames carry the times they were made.
+  void stall(std::chrono::nanoseconds duration);
+  /// \brief Pelco-D: \p count times, right after one of the head's replies, a second controller on
+  /// the same bus asks the head for its pan and gets an answer (both on the line, well-formed).
+  /// The answer reads 40 degrees off the truth, so that a test can tell it from the head's own.
+  void inject_second_controller(int count);
 
   /// \brief True docs/geometry.md angles at host time \p t, interpolated from the motion history (the
   /// last 60 s; outside it, the nearest end).
