@@ -127,7 +127,10 @@ class FlirSession final : public PolledSession<flir::ReplyParser, Pending> {
     }
     if (cmd != Cmd::kPanPos && cmd != Cmd::kTiltPos) return;
     const auto v = flir::parse_integer(r.text);
-    if (!v) return reject();
+    if (!v) {
+      ask_again();
+      return reject();
+    }
     const bool pan = cmd == Cmd::kPanPos;
     const double deg = static_cast<double>(*v) * (pan ? pan_res_arcsec_ : tilt_res_arcsec_) / 3600.0;
     if (std::abs(deg) > 360.0) return reject();

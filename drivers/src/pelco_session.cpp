@@ -87,17 +87,19 @@ class PelcoSession final : public PolledSession<pelco::Parser, Axis> {
       reading(axis, *deg, rx, f.end_offset, pelco::kFrameSize);
     } else {
       reject();
+      ask_again();
     }
     send_poll(rx);
   }
 
-  bool foreign_query_seen_ = false;  // the last frame was another controller's query
-
   void corrupted(SteadyTime rx) override {
     if (!in_flight()) return;
     answered();  // its reply is lost: ask again now rather than at the deadline
+    ask_again();
     send_poll(rx);
   }
+
+  bool foreign_query_seen_ = false;  // the last frame was another controller's query
 };
 
 }  // namespace

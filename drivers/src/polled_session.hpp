@@ -59,6 +59,7 @@ class PolledSession : public ParsedSession<Parser> {
   std::optional<Query> expired(SteadyTime now) {
     if (!in_flight_ || now < deadline_) return std::nullopt;
     ++this->host_.counters().timeouts;
+    ask_again();
     return answered();
   }
   /// \brief Whether a reply of \p length bytes ending at \p end_offset, read at \p rx, can answer
@@ -82,11 +83,15 @@ class PolledSession : public ParsedSession<Parser> {
   std::optional<Axis> poll_due(SteadyTime now) {
     if (now < next_poll_) return std::nullopt;
     const Axis axis = next_axis_;
+    last_polled_ = axis;
     next_axis_ = axis == Axis::kPan ? Axis::kTilt : Axis::kPan;
     next_poll_ = now + this->config_.poll_period;
     return axis;
   }
   void poll_pan_next() { next_axis_ = Axis::kPan; }
+  /// \brief The last position poll got no usable reading: poll that axis again, so that the
+  /// pairing still brackets the other axis's last reading and the lost reply costs one poll cycle.
+  void ask_again() { next_axis_ = last_polled_; }
 
   /// \brief One axis reading from the reply (of \p length bytes ending at \p end_offset) to the
   /// query last sent; delivers the sample it completes, if any. Stamped at the middle of the
@@ -113,6 +118,7 @@ class PolledSession : public ParsedSession<Parser> {
   SteadyTime deadline_{};
   SteadyTime next_poll_{};
   Axis next_axis_ = Axis::kPan;
+  Axis last_polled_ = Axis::kPan;
 };
 
 }  // namespace fieldtrack::drivers

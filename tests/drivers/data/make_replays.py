@@ -133,8 +133,11 @@ def make_pelco():
     lines.append("wait")
     lines.append(hexline(garbage(11, {0xFF})))
     skipped += 11
+    axis, retry = "T", False
     for k in range(40):
-        axis = "P" if k % 2 == 0 else "T"
+        # Polls alternate, except that the axis whose reply was lost is asked again.
+        axis = axis if retry else ("T" if axis == "P" else "P")
+        retry = False
         if axis == "P":
             deg = (350.0 + 1.25 * k) % 360.0
             word = round(deg * 100)
@@ -151,6 +154,7 @@ def make_pelco():
             if 0xFF in f[1:]:
                 f[3] ^= 0x02
             readings.append((axis, None))
+            retry = True
             bad += 1
             skipped += 7
         else:
@@ -183,8 +187,10 @@ def make_flir():
     lines += ["wait", "text *\\r\\n", "wait", "text * %.4f\\r\\n" % res, "wait", "text * %.4f\\r\\n" % res]
     ok += 3
     readings = []
+    axis, retry = "T", False
     for k in range(36):
-        axis = "P" if k % 2 == 0 else "T"
+        axis = axis if retry else ("T" if axis == "P" else "P")
+        retry = False
         counts = (-1500 + 97 * k) if axis == "P" else (300 - 41 * k)
         value = counts * res / 3600.0
         text = "* %d" % counts
@@ -192,6 +198,7 @@ def make_flir():
         if k == 12:
             text = "* 1x%d" % abs(counts)  # garbled digit: rejected, counted as a framing error
             readings.append((axis, None))
+            retry = True
             framing += 1
         else:
             readings.append((axis, value))

@@ -99,9 +99,10 @@ struct DriverConfig {
   /// \brief Polled protocols: the time from one reading to the next, the round trip or the poll
   /// period if that is longer.
   std::chrono::nanoseconds poll_cycle() const;
-  /// \brief Polled protocols: how far apart the two samples around one lost reply lie,
-  /// max(reply_timeout, poll_period) + 2 poll cycles (docs/drivers.md, "Polled protocols"). One
-  /// lost reply opens no gap in the encoder history while this is below live.max_gap_ms.
+  /// \brief Polled protocols: how far apart the two samples around one lost reply may lie,
+  /// max(reply_timeout, poll_period) + 1 poll cycle, plus one more cycle as margin for the host's
+  /// delays (docs/drivers.md, "Polled protocols"). One lost reply opens no gap in the encoder
+  /// history while this is below live.max_gap_ms.
   std::chrono::nanoseconds gap_after_lost_reply() const;
 
   /// \brief nullopt if valid, else the first error, naming the field ("serial.baud: ...").

@@ -28,7 +28,8 @@ struct Sample {
   std::optional<std::uint32_t> sequence;                 // streaming protocol only
   std::uint16_t status_bits = 0;  // streaming protocol only (docs/streaming-protocol.md)
   /// How far host_time may be off the true latch time (docs/drivers.md, "Time stamps"): the
-  /// device-clock mapping's uncertainty (streaming protocol); nullopt when the driver cannot say.
+  /// device-clock mapping's uncertainty (streaming protocol), half the bracket of the query and
+  /// reply it came from (polled protocols); nullopt when the driver cannot say.
   std::optional<std::chrono::nanoseconds> time_uncertainty;
 
   std::int64_t t_ns() const { return host_time.time_since_epoch().count(); }
