@@ -41,7 +41,7 @@ TEST(Config, ReadsEveryKindOfValue) {
     "pose": {"address": "::1", "port": 0},
     "publish": {"destinations": [{"address": "239.1.2.3", "port": 5000}, {"address": "127.0.0.1", "port": 5001}],
                 "multicast_ttl": 3, "watch": {"lease_s": 2.5, "max_subscribers": 4}},
-    "live": {"max_extrapolation_ms": 5, "max_gap_ms": 100, "history_samples": 1024},
+    "live": {"max_extrapolation_ms": 5, "max_gap_ms": 300, "history_samples": 1024},
     "camera": {"mount_rotation_wxyz": [0.7071067811865476, 0, 0, 0.7071067811865476], "lever_arm_m": [0, 0.1, 0.2]},
     "state_dir": "/tmp/ft-state",
     "log": {"level": "debug", "target": "console", "throttle_ms": 100}})");
@@ -62,7 +62,7 @@ TEST(Config, ReadsEveryKindOfValue) {
   EXPECT_EQ(c.publish.destinations[1].port, 5001);
   EXPECT_EQ(c.publish.watch.lease, 2500ms);
   EXPECT_EQ(c.publish.watch.max_subscribers, 4u);
-  EXPECT_EQ(c.live.limits.max_gap, 100ms);
+  EXPECT_EQ(c.live.limits.max_gap, 300ms);
   EXPECT_EQ(c.live.history_capacity, 1024u);
   // 90 deg about z_C after the default mount: x_C then points along y_C's default, -z_E.
   EXPECT_LT((c.live.T_E_C.rotate({1, 0, 0}) - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
@@ -148,6 +148,18 @@ TEST(Config, ErrorsNameTheKeyAndTheValue) {
        "config: pose.max_datagram_bytes: expected 256..65507, got 100"},
       {R"({"device": {"serial": {"device_path": "/dev/x"}, "pelco": {"address": 256}}})",
        "config: device.pelco.address: expected an integer in 0..255, got 256"},
+      // One lost reply must not open a gap: at 9600 baud a poll cycle is 14 characters, 14.58 ms.
+      {R"({"device": {"protocol": "pelco-d", "serial": {"device_path": "/dev/x"}, "reply_timeout_ms": 250}})",
+       "config: device.reply_timeout_ms, device.poll_period_us and live.max_gap_ms: one lost reply would "
+       "open a gap of 279.167 ms (max(device.reply_timeout_ms 250, device.poll_period_us 0) + 2 poll cycles "
+       "of 14.5833 ms at 9600 baud), expected less than live.max_gap_ms 250"},
+      {R"({"device": {"protocol": "flir-ptu", "serial": {"device_path": "/dev/x"}, "poll_period_us": 200000}})",
+       "config: device.reply_timeout_ms, device.poll_period_us and live.max_gap_ms: one lost reply would "
+       "open a gap of 600 ms"},
+      {R"({"device": {"protocol": "pelco-d", "serial": {"device_path": "/dev/x", "baud": 2400}, "reply_timeout_ms": 50}})",
+       "config: device.reply_timeout_ms: expected more than a query's round trip (58.3333 ms at 2400 baud "
+       "with "
+       "fixed_latency_us), got 50"},
   };
   for (const auto& c : cases) {
     try {
@@ -157,6 +169,23 @@ TEST(Config, ErrorsNameTheKeyAndTheValue) {
       EXPECT_EQ(std::string(e.what()).rfind(c.message, 0), 0u) << "got: " << e.what();
     }
   }
+}
+
+TEST(Config, TheDefaultsKeepOneLostReplyFromOpeningAGap) {
+  // The slowest line with the default reply timeout and max_gap: 100 + 2 x 58.3 ms < 250 ms.
+  for (const char* protocol : {"pelco-d", "flir-ptu"}) {
+    const DaemonConfig c = parse_config(std::string(R"({"device": {"protocol": ")") + protocol +
+                                        R"(", "serial": {"device_path": "/dev/x", "baud": 2400}}})");
+    EXPECT_EQ(c.device.reply_timeout, 100ms);
+    EXPECT_LT(c.device.gap_after_lost_reply(), c.live.limits.max_gap) << protocol;
+  }
+  // The rule is the polled heads': a stream never waits for a reply.
+  EXPECT_NO_THROW(parse_config(
+      R"({"device": {"serial": {"device_path": "/dev/x"}, "reply_timeout_ms": 250}, "live": {"max_gap_ms": 50}})"));
+  // A raised max_gap admits a longer timeout.
+  EXPECT_NO_THROW(parse_config(
+      R"({"device": {"protocol": "pelco-d", "serial": {"device_path": "/dev/x"}, "reply_timeout_ms": 250},
+          "live": {"max_gap_ms": 280}})"));
 }
 
 TEST(Config, LoadNamesTheFile) {

@@ -184,6 +184,24 @@ TEST(LivePath, LatestAlignmentIsTimeUncertainOnAMovingTurntable) {
   }
 }
 
+TEST(LivePath, AWallClockStepOfTwoSecondsEitherWayIsFollowedAtTheNextSample) {
+  for (const std::int64_t step_ns : {2'000'000'000LL, -2'000'000'000LL}) {
+    LivePath live({});
+    live.set_calibration(calibration("cal-1", 0.0));
+    for (int i = 0; i <= 100; ++i) live.on_sample({at_ns(i * 1'000'000), {0.0, 0.0}});
+    // The host clock steps: the samples that follow, and the POSEs, are in the new time scale.
+    live.time_scale_changed();
+    const std::int64_t after = 101'000'000 + step_ns;
+    live.on_sample({at_ns(after), {0.0, 0.0}});
+    live.on_sample({at_ns(after + 1'000'000), {0.0, 0.0}});
+    EXPECT_EQ(live.counters().samples_out_of_order, 0u) << step_ns;
+    EXPECT_EQ(live.counters().time_scale_changes, 1u);
+    EXPECT_EQ(live.convert(pose_on_axis(after + 500'000, 10)).status, TrackStatus::ok) << step_ns;
+    // A POSE still in the old scale is not bridged to the new samples.
+    EXPECT_EQ(live.convert(pose_on_axis(50'000'000, 10)).status, TrackStatus::stale_encoder) << step_ns;
+  }
+}
+
 TEST(LivePath, CalibrationSwapAppliesFromTheNextTrack) {
   LivePath live({});
   live.on_sample({at_ns(0), {0.0, 0.0}});

@@ -285,6 +285,8 @@ Fields<LivePathConfig> live_fields() {
        [](const Json& v, const std::string& p, L& c) {
          c.limits.max_gap = decimal_duration<std::chrono::microseconds>(v, p, 1000);
        }},
+      {"max_wait_ms", [](const Json& v, const std::string& p,
+                         L& c) { c.max_wait = decimal_duration<std::chrono::microseconds>(v, p, 1000); }},
       {"max_time_error_deg",
        [](const Json& v, const std::string& p, L& c) { c.max_time_error_deg = json::expect_number(v, p); }},
       {"max_time_uncertainty_ms",
@@ -460,11 +462,33 @@ Fields<DaemonConfig> top_fields() {
   };
 }
 
+// A polled head that loses one reply asks again at the reply timeout (or the poll period): the two
+// samples around the lost one then lie max(timeout, period) + 2 poll cycles apart, and that must
+// not count as the device being away (docs/drivers.md, "Polled protocols: replies and time").
+void check_lost_reply_rule(const DaemonConfig& c) {
+  if (c.device.protocol == drivers::Protocol::kStream) return;
+  const auto gap = c.device.gap_after_lost_reply();
+  if (gap < c.live.limits.max_gap) return;
+  const auto ms = [](std::chrono::nanoseconds d) {
+    return std::chrono::duration<double, std::milli>(d).count();
+  };
+  std::ostringstream s;
+  s << "device.reply_timeout_ms, device.poll_period_us and live.max_gap_ms: one lost reply would open a gap "
+       "of "
+    << ms(gap) << " ms (max(device.reply_timeout_ms " << c.device.reply_timeout.count()
+    << ", device.poll_period_us " << c.device.poll_period.count() << ") + 2 poll cycles of "
+    << ms(c.device.poll_cycle()) << " ms at " << c.device.serial.baud
+    << " baud), expected less than live.max_gap_ms " << ms(c.live.limits.max_gap)
+    << ": lower the timeout or the period, or raise live.max_gap_ms";
+  throw json::FieldError(s.str());
+}
+
 void validate(const DaemonConfig& c) {
   if (auto e = c.device.validate()) throw json::FieldError("device." + *e);
   if (auto e = c.pose.validate()) throw json::FieldError(*e);
   if (auto e = c.publish.validate()) throw json::FieldError(*e);
   if (auto e = c.live.validate()) throw json::FieldError(*e);
+  check_lost_reply_rule(c);
   if (auto e = c.control.validate()) throw json::FieldError(*e);
   if (auto e = c.calibration.validate()) throw json::FieldError(*e);
   if (!c.state_dir.is_absolute())

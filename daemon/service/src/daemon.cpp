@@ -61,7 +61,8 @@ Json counters_json(const drivers::Counters& c) {
           {"reconnects", c.reconnects},         {"samples", c.samples},
           {"frames_lost", c.frames_lost},       {"timeouts", c.timeouts},
           {"device_errors", c.device_errors},   {"open_failures", c.open_failures},
-          {"writes_dropped", c.writes_dropped}, {"bad_device_times", c.bad_device_times}};
+          {"writes_dropped", c.writes_dropped}, {"bad_device_times", c.bad_device_times},
+          {"unsolicited", c.unsolicited}};
 }
 
 Json clock_json(const drivers::ClockStatus& c) {
@@ -118,7 +119,9 @@ Daemon::Daemon(boost::asio::io_context& io, DaemonConfig config, std::filesystem
           io, config_.device, [this](const drivers::Sample& s) { on_sample(s); },
           [this](drivers::LinkState state, const std::string& reason) { on_link_state(state, reason); }),
       tick_timer_(io),
-      watchdog_timer_(io) {
+      watchdog_timer_(io),
+      pose_wait_(config_.live.max_wait),
+      wait_timer_(io) {
   // No arguments, so any is refused (bad_args), as the commands with arguments refuse unknown ones.
   commands_.add("status", [this](const Json& args, const std::shared_ptr<ControlReply>& reply) {
     json::reject_unknown(args, "args", {});
@@ -138,6 +141,7 @@ Daemon::~Daemon() {
 void Daemon::start() {
   if (running_) return;
   running_ = true;
+  realtime_steps_seen_ = drivers::host_clock().steps();
   poses_.start();
   tracks_.start();
   driver_.start();
@@ -156,6 +160,7 @@ void Daemon::stop() {
   notifier_.stopping();
   tick_timer_.cancel();
   watchdog_timer_.cancel();
+  wait_timer_.cancel();
   driver_.shutdown();
   control_.close();
   poses_.stop();
@@ -165,10 +170,20 @@ void Daemon::stop() {
 }
 
 void Daemon::on_sample(const drivers::Sample& sample) {
+  // Samples are stamped on this thread, so every one after a followed wall-clock step is in the
+  // new time scale; the history of the old one starts again.
+  if (const std::uint64_t steps = drivers::host_clock().steps(); steps != realtime_steps_seen_) {
+    realtime_steps_seen_ = steps;
+    live_.time_scale_changed();
+  }
   const transforms::TimedAngles timed{sample.host_time, sample.angles};
   live_.set_time_uncertainty(sample.time_uncertainty);
   live_.on_sample(timed);
   calibration_.on_sample(timed);
+  if (pose_wait_.waiting() != 0 && !live_.history().empty()) {
+    publish(pose_wait_.sample(live_.history().newest().time));
+    arm_wait_timer();
+  }
 }
 
 void Daemon::on_link_state(drivers::LinkState state, const std::string& reason) {
@@ -182,7 +197,28 @@ void Daemon::on_link_state(drivers::LinkState state, const std::string& reason) 
 }
 
 void Daemon::on_pose(const PoseMessage& pose) {
-  tracks_.publish(live_.convert(pose));
+  std::optional<transforms::UnixTime> newest;
+  if (!live_.history().empty()) newest = live_.history().newest().time;
+  publish(pose_wait_.arrive(pose, newest, steady_clock::now()));
+  arm_wait_timer();
+}
+
+void Daemon::publish(const std::vector<PoseMessage>& poses) {
+  for (const PoseMessage& pose : poses) tracks_.publish(live_.convert(pose));
+}
+
+// A timer on the io_context, never a sleep: the loop goes on serving samples while POSEs wait.
+void Daemon::arm_wait_timer() {
+  const auto deadline = pose_wait_.next_deadline();
+  if (!deadline || wait_armed_ == deadline) return;
+  wait_armed_ = deadline;
+  wait_timer_.expires_at(*deadline);
+  wait_timer_.async_wait([this](const boost::system::error_code& error) {
+    if (error || !running_) return;
+    wait_armed_.reset();
+    publish(pose_wait_.expire(steady_clock::now()));
+    arm_wait_timer();
+  });
 }
 
 void Daemon::arm_tick() {
@@ -281,7 +317,10 @@ Json Daemon::status() {
                    {"encode_failures", track.encode_failures},
                    {"by_status", by_status},
                    {"samples", counters.samples},
-                   {"samples_out_of_order", counters.samples_out_of_order}};
+                   {"samples_out_of_order", counters.samples_out_of_order},
+                   {"time_scale_changes", counters.time_scale_changes},
+                   {"waited", pose_wait_.counters().waited},
+                   {"wait_expired", pose_wait_.counters().expired}};
   const auto& subs = tracks_.subscription_stats();
   out["publish"] = {{"address", config_.publish.address},
                     {"port", tracks_.local_port()},

@@ -28,6 +28,7 @@
 #include "live_path.hpp"
 #include "logging.hpp"
 #include "pose_receiver.hpp"
+#include "pose_wait.hpp"
 #include "service_notifier.hpp"
 #include "track_publisher.hpp"
 
@@ -79,6 +80,8 @@ class Daemon {
   void on_sample(const drivers::Sample& sample);
   void on_link_state(drivers::LinkState state, const std::string& reason);
   void on_pose(const PoseMessage& pose);
+  void publish(const std::vector<PoseMessage>& poses);
+  void arm_wait_timer();
   void arm_tick();
   void tick();
   void arm_watchdog();
@@ -101,6 +104,10 @@ class Daemon {
   drivers::Driver driver_;
   boost::asio::steady_timer tick_timer_;
   boost::asio::steady_timer watchdog_timer_;
+  PoseWait pose_wait_;                    ///< live.max_wait_ms: POSEs waiting for their sample
+  boost::asio::steady_timer wait_timer_;  ///< when the oldest wait runs out
+  std::optional<std::chrono::steady_clock::time_point> wait_armed_;
+  std::uint64_t realtime_steps_seen_ = 0;  ///< host_clock().steps() as of the last sample
   RateMeter pose_rate_;
   RateMeter track_rate_;
   std::uint64_t drops_seen_ = 0;

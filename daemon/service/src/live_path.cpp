@@ -70,6 +70,7 @@ std::optional<std::string> LivePathConfig::validate() const {
   if (auto e = check_ms("live.max_extrapolation_ms", limits.max_extrapolation, 0, 1000)) return e;
   if (auto e = check_ms("live.max_gap_ms", limits.max_gap, 1, 60'000)) return e;
   if (auto e = check_ms("live.max_time_uncertainty_ms", max_time_uncertainty, 0, 1000)) return e;
+  if (auto e = check_ms("live.max_wait_ms", max_wait, 0, 1000)) return e;
   if (!(max_time_error_deg >= 0.0 && max_time_error_deg <= 90.0)) {
     std::ostringstream s;
     s << "live.max_time_error_deg: expected 0..90, got " << max_time_error_deg;
@@ -105,6 +106,12 @@ void LivePath::on_sample(const transforms::TimedAngles& sample) {
 
 void LivePath::set_time_uncertainty(std::optional<std::chrono::nanoseconds> uncertainty) {
   next_uncertainty_ = uncertainty.value_or(std::chrono::nanoseconds{0});
+}
+
+void LivePath::time_scale_changed() {
+  history_.clear();
+  uncertainty_.clear();
+  ++counters_.time_scale_changes;
 }
 
 void LivePath::set_calibration(std::shared_ptr<const LiveStation> calibration) {

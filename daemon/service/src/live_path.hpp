@@ -40,6 +40,9 @@ struct LivePathConfig {
   /// So is one whose samples' time uncertainty alone exceeds this, whatever the rate
   /// (live.max_time_uncertainty_ms).
   std::chrono::nanoseconds max_time_uncertainty{std::chrono::milliseconds(2)};
+  /// A POSE newer than the newest sample waits up to this long for the next one, so that it is
+  /// interpolated (live.max_wait_ms; 0: never waits). The daemon does the waiting (pose_wait.hpp).
+  std::chrono::nanoseconds max_wait{0};
 
   /// \brief nullopt when valid, else `<key>: expected RANGE, got VALUE`, named by the config keys
   /// (`live.max_gap_ms`, `camera.lever_arm_m[2]`) that fill this struct.
@@ -49,6 +52,7 @@ struct LivePathConfig {
 struct LivePathCounters {
   std::uint64_t samples = 0;
   std::uint64_t samples_out_of_order = 0;
+  std::uint64_t time_scale_changes = 0;  // wall-clock steps after which the history started again
   std::uint64_t tracks = 0;
   std::uint64_t tracks_by_status[6] = {};  // indexed by TrackStatus
 };
@@ -64,6 +68,10 @@ class LivePath {
   /// per-sample figure: the clock mapping's uncertainty, or half a polled reply's time bracket);
   /// nullopt: the driver cannot say, and only the alignment itself is judged.
   void set_time_uncertainty(std::optional<std::chrono::nanoseconds> uncertainty);
+  /// \brief The host's UNIX time scale was stepped (host_clock.hpp): the samples kept are in the
+  /// old one and are forgotten, so that the new ones are not refused as out of order (a step back)
+  /// or bridged to the old ones (a step ahead). Counted.
+  void time_scale_changed();
 
   /// \brief Replaces the live calibration (nullptr: uncalibrated).
   void set_calibration(std::shared_ptr<const LiveStation> calibration);
