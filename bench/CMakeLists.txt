@@ -32,3 +32,10 @@ add_executable(bench_clock_replay bench_clock_replay.cpp)
 target_link_libraries(bench_clock_replay PRIVATE fieldtrack::drivers_internal)
 set_target_properties(bench_clock_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 fieldtrack_target_defaults(bench_clock_replay)
+
+# The fraction of TRACKs that are not ok at 1 kHz, with and without busy loops beside it; prints a
+# table (docs/drivers.md, "Time stamps").
+add_executable(bench_link_status bench_link_status.cpp)
+target_link_libraries(bench_link_status PRIVATE fieldtrack::service_internal Threads::Threads)
+set_target_properties(bench_link_status PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+fieldtrack_target_defaults(bench_link_status)
