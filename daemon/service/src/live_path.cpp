@@ -83,7 +83,6 @@ std::optional<std::string> check_figure(const char* key, double value, double hi
 
 transforms::TrackErrorModel default_track_errors() {
   transforms::TrackErrorModel m;
-  m.encoder_sigma_rad = transforms::arcsec_to_rad(3.6);
   m.max_acceleration_rad_s2 = transforms::deg_to_rad(90.0);
   m.pose_lateral_sigma_rad = 30e-6;
   m.pose_depth_sigma_fraction = 0.001;
@@ -91,9 +90,6 @@ transforms::TrackErrorModel default_track_errors() {
 }
 
 std::optional<std::string> LivePathConfig::validate() const {
-  if (auto e = check_figure("device.encoder_sigma_arcsec",
-                            transforms::rad_to_arcsec(errors.encoder_sigma_rad), 3600.0))
-    return e;
   if (auto e = check_figure("live.max_angular_acceleration_deg_s2",
                             transforms::rad_to_deg(errors.max_acceleration_rad_s2), 100'000.0))
     return e;
@@ -104,6 +100,7 @@ std::optional<std::string> LivePathConfig::validate() const {
   if (auto e = check_ms("live.max_extrapolation_ms", limits.max_extrapolation, 0, 1000)) return e;
   if (auto e = check_ms("live.max_gap_ms", limits.max_gap, 1, 60'000)) return e;
   if (auto e = check_ms("live.max_time_uncertainty_ms", max_time_uncertainty, 0, 1000)) return e;
+  if (auto e = check_ms("live.max_wait_ms", max_wait, 0, 1000)) return e;
   if (!(max_time_error_deg >= 0.0 && max_time_error_deg <= 90.0)) {
     std::ostringstream s;
     s << "live.max_time_error_deg: expected 0..90, got " << max_time_error_deg;
@@ -161,6 +158,12 @@ void LivePath::set_time_uncertainty(std::optional<std::chrono::nanoseconds> unce
 
 void LivePath::set_encoder_quantum(double quantum_rad) {
   errors_.quantum_rad = quantum_rad;
+}
+
+void LivePath::time_scale_changed() {
+  history_.clear();
+  uncertainty_.clear();
+  ++counters_.time_scale_changes;
 }
 
 void LivePath::set_calibration(std::shared_ptr<const LiveStation> calibration) {

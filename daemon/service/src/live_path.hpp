@@ -40,8 +40,9 @@ enum class TimeAlignment {
                 ///< for a vision system whose t_ns cannot be trusted, and to measure what alignment buys
 };
 
-/// \brief The error model's defaults (docs/config.md): 3.6″ of encoder noise, 90 °/s² of angular
-/// acceleration, a vision system good to 30 µrad across and 0.1 % of range along its axis.
+/// \brief The error model's defaults (docs/config.md): 90 °/s² of angular acceleration, a vision
+/// system good to 30 µrad across and 0.1 % of range along its axis. The encoder's noise is the
+/// device's (device.encoder_sigma_arcsec, filled in with the config) and its count the driver's.
 transforms::TrackErrorModel default_track_errors();
 
 struct LivePathConfig {
@@ -58,6 +59,9 @@ struct LivePathConfig {
   /// The errors behind each TRACK's covariance that the calibration does not carry (the encoder's
   /// count comes from the driver: LivePath::set_encoder_quantum).
   transforms::TrackErrorModel errors = default_track_errors();
+  /// A POSE newer than the newest sample waits up to this long for the next one, so that it is
+  /// interpolated (live.max_wait_ms; 0: never waits). The daemon does the waiting (pose_wait.hpp).
+  std::chrono::nanoseconds max_wait{0};
 
   /// \brief nullopt when valid, else `<key>: expected RANGE, got VALUE`, named by the config keys
   /// (`live.max_gap_ms`, `camera.lever_arm_m[2]`) that fill this struct.
@@ -67,6 +71,7 @@ struct LivePathConfig {
 struct LivePathCounters {
   std::uint64_t samples = 0;
   std::uint64_t samples_out_of_order = 0;
+  std::uint64_t time_scale_changes = 0;  // wall-clock steps after which the history started again
   std::uint64_t tracks = 0;
   std::uint64_t tracks_by_status[6] = {};  // indexed by TrackStatus
 };
@@ -82,6 +87,10 @@ class LivePath {
   /// per-sample figure: the clock mapping's uncertainty, or half a polled reply's time bracket);
   /// nullopt: the driver cannot say, and only the alignment itself is judged.
   void set_time_uncertainty(std::optional<std::chrono::nanoseconds> uncertainty);
+  /// \brief The host's UNIX time scale was stepped (host_clock.hpp): the samples kept are in the
+  /// old one and are forgotten, so that the new ones are not refused as out of order (a step back)
+  /// or bridged to the old ones (a step ahead). Counted.
+  void time_scale_changed();
 
   /// \brief The encoder's count in radians (the driver's resolution, the larger of the two axes); 0
   /// while unknown.
