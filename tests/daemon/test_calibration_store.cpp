@@ -463,6 +463,17 @@ TEST(CalibrationStore, DamagedNewestFileFallsBackToTheOlderRecord) {
 
 // A CRC proves the bytes are those written, not that what was written is whole: each row is a
 // record a faulty writer could have produced, with the rule its decoding must name.
+TEST(CalibrationRecordCodec, ALevelSolutionKeepsTheTiltItCouldNotRuleOut) {
+  CalibrationRecord record = make_record(2);
+  record.id = "cal-test";
+  Eigen::Matrix3d bound;
+  bound << 4e-8, 1e-9, 0, 1e-9, 9e-8, 0, 0, 0, 2.5e-7;
+  record.solution.unresolved_tilt_covariance = bound;
+  const auto decoded = decode_calibration(encode_calibration(record).value());
+  ASSERT_TRUE(decoded) << decoded.error().reason;
+  EXPECT_EQ(decoded.value().solution.unresolved_tilt_covariance, bound);
+}
+
 TEST(CalibrationRecordCodec, RefusesARecordThatContradictsItself) {
   struct Case {
     const char* what;
@@ -511,6 +522,9 @@ TEST(CalibrationRecordCodec, RefusesARecordThatContradictsItself) {
       {"a level solution with a tilt", 2, [](CalibrationRecord& r) { r.solution.station.tilt_y_rad = 1e-5; },
        "record.solution.station.tilt_y_rad: must be 0 for model level (only the tilt model solves it), got "
        "1e-05"},
+      {"a tilt solution with a tilt it could not resolve", 1,
+       [](CalibrationRecord& r) { r.solution.unresolved_tilt_covariance = Eigen::Matrix3d::Identity() * 1e-8; },
+       "record.solution.unresolved_tilt_covariance: only a level solution has one, this one is tilt"},
       {"a level solution with an elevation-index sigma", 2,
        [](CalibrationRecord& r) { r.solution.sigma.elevation_index_rad = 1e-6; },
        "record.solution.sigma.elevation_index_rad: must be 0 for model level"},

@@ -293,8 +293,17 @@ TEST(TrackCovariance, NoEncoderNoCovarianceAndALevelSolutionHasNoTiltTerms) {
   EXPECT_EQ(station->covariance.bottomRows<3>().cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(station->covariance.rightCols<3>().cwiseAbs().maxCoeff(), 0.0);
   calib::Solution tilt;
+  tilt.model = calib::Model::tilt;
   tilt.covariance = Eigen::MatrixXd::Identity(7, 7) * 3.0;
   EXPECT_EQ(make_live_station("cal-2", tilt)->covariance(6, 6), 3.0);
+  // Level chosen by auto: the tilt the sightings could not rule out rides along.
+  level.unresolved_tilt_covariance = Eigen::Matrix3d::Identity() * 5.0;
+  const auto with_bound = make_live_station("cal-3", level);
+  EXPECT_EQ(with_bound->covariance(4, 4), 5.0);
+  EXPECT_EQ(with_bound->covariance(6, 6), 5.0);
+  EXPECT_EQ(with_bound->covariance(3, 4), 0.0);
+}
+
 TEST(LivePath, AWallClockStepOfTwoSecondsEitherWayIsFollowedAtTheNextSample) {
   for (const std::int64_t step_ns : {2'000'000'000LL, -2'000'000'000LL}) {
     LivePath live({});
