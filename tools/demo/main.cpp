@@ -83,6 +83,10 @@ Json daemon_config(const drivers::Simulator& simulator, const Scenario& scenario
             // The sighting σ the daemon assumes is the scenario's: its encoder noise and its operator.
             {"encoder_sigma_arcsec", scenario.encoder_noise_arcsec}}},
           {"pose", {{"port", 0}}},
+          // The vision system's noise, as each TRACK's covariance assumes it (its POSEs carry none).
+          {"camera",
+           {{"lateral_sigma_urad", scenario.vision.lateral_sigma_rad * 1e6},
+            {"depth_sigma_percent", scenario.vision.depth_sigma_fraction * 100}}},
           {"publish", {{"port", 0}, {"destinations", {{{"address", "127.0.0.1"}, {"port", track_port}}}}}},
           {"control", {{"socket_path", (dir / "run" / "control.sock").string()}}},
           // Quick sightings for a demo: 0.3 s of stillness, 100 samples (0.1 s at 1 kHz).

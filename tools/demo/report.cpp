@@ -44,16 +44,23 @@ void print_calibration(Console& console, const CalibrationError& c) {
 
 void print_tracks(Console& console, const Scenario& scenario, const Summary& s) {
   console.line("Tracks: each `ok` TRACK's position_m against the target's true position at its t_ns:");
-  console.line("  {:<4} {:<24} {:>6} {:>6} {:>6} {:>13} {:>7} {:>7} {:>9} {:>9}  {}", "id", "target", "POSEs",
-               "TRACKs", "ok", "range m", "RMS m", "max m", "RMS/range", "max/range",
-               "expected RMS: noise, calibration 1σ");
+  console.line("  {:<4} {:<24} {:>6} {:>6} {:>6} {:>13} {:>7} {:>7} {:>9} {:>9} {:>6} {:>6}  {}", "id",
+               "target", "POSEs", "TRACKs", "ok", "range m", "RMS m", "max m", "RMS/range", "max/range",
+               "NEES", "in 1σ", "expected RMS: noise, calibration 1σ");
   for (const TargetError& e : s.targets)
     console.line(
-        "  {:<4} {:<24} {:6} {:6} {:6} {:6.0f}–{:<6.0f} {:7.2f} {:7.2f} {:8.3f}% {:8.3f}%  {:.2f} m, {:.2f} "
-        "m",
+        "  {:<4} {:<24} {:6} {:6} {:6} {:6.0f}–{:<6.0f} {:7.2f} {:7.2f} {:8.3f}% {:8.3f}% {:6.2f} {:5.1f}%  "
+        "{:.2f} "
+        "m, {:.2f} m",
         e.id, e.description, e.poses, e.tracks, e.judged, e.range_min_m, e.range_max_m, e.rms_m, e.max_m,
-        100 * e.rms_fraction_of_range, 100 * e.max_fraction_of_range, e.expected_noise_rms_m,
-        e.calibration_sigma_rms_m);
+        100 * e.rms_fraction_of_range, 100 * e.max_fraction_of_range, e.mean_nees, 100 * e.sigma_coverage,
+        e.expected_noise_rms_m, e.calibration_sigma_rms_m);
+  console.line(
+      "  NEES: the mean of eᵀΣ⁻¹e with each TRACK's own position_cov_m2 (3 when it is right); in 1σ: the");
+  console.line(
+      "  share of the whitened error's components within ±1 (68.3 %). One calibration's error is shared");
+  console.line(
+      "  by every track of a flight, so one run's figures scatter more than independent tracks' would.");
   const Traffic& t = s.traffic;
   console.line("  POSEs sent {}; TRACKs received {}; lost by seq {} (seq 1..{}); POSEs without a TRACK {}",
                t.poses_sent, t.tracks_received, t.lost_by_seq, static_cast<unsigned long long>(t.last_seq),
@@ -137,7 +144,9 @@ Json summary_json(const Scenario& scenario, const Summary& s) {
                        {"rms_fraction_of_range", e.rms_fraction_of_range},
                        {"max_fraction_of_range", e.max_fraction_of_range},
                        {"expected_noise_rms_m", e.expected_noise_rms_m},
-                       {"calibration_sigma_rms_m", e.calibration_sigma_rms_m}});
+                       {"calibration_sigma_rms_m", e.calibration_sigma_rms_m},
+                       {"mean_nees", e.mean_nees},
+                       {"sigma_coverage", e.sigma_coverage}});
   const Traffic& t = s.traffic;
   Json traffic = {
       {"poses_sent", t.poses_sent},

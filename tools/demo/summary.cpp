@@ -1,8 +1,10 @@
 // The comparison of the daemon's output with the truth, and how it is shown (see the header).
 #include "summary.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -67,7 +69,31 @@ struct TargetSums {
   double error2 = 0.0, fraction2 = 0.0, noise2 = 0.0, calibration2 = 0.0;
   double max_m = 0.0, max_fraction = 0.0;
   double range_min = 1e300, range_max = 0.0;
+  double nees = 0.0;
+  std::size_t within = 0;  ///< whitened error components within ±1
 };
+
+// The TRACK's position_cov_m2 as a matrix; nullopt when it has none or it is not one.
+std::optional<Eigen::Matrix3d> covariance_of(const Json& track) {
+  const auto it = track.find("position_cov_m2");
+  if (it == track.end() || !it->is_array() || it->size() != 6) return std::nullopt;
+  double c[6];
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (!(*it)[i].is_number()) return std::nullopt;
+    c[i] = (*it)[i].get<double>();
+  }
+  Eigen::Matrix3d m;
+  m << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
+  return m;
+}
+
+void add_consistency(TargetSums& s, const Eigen::Vector3d& error, const Eigen::Matrix3d& covariance) {
+  const Eigen::LLT<Eigen::Matrix3d> llt(covariance);
+  if (llt.info() != Eigen::Success) return;
+  const Eigen::Vector3d z = llt.matrixL().solve(error);
+  s.nees += z.squaredNorm();
+  for (int i = 0; i < 3; ++i) s.within += std::abs(z(i)) <= 1.0 ? 1 : 0;
+}
 
 void add_track(TargetSums& s, const Eigen::Vector3d& error, const Eigen::Vector3d& truth,
                const Scenario& scenario, const CalibrationError& cal) {
@@ -148,6 +174,8 @@ Summary summarize(const Scenario& scenario, const Json& live, const CalibrationR
     const Eigen::Vector3d truth = scenario.targets[pose.target].position_at(
         std::chrono::duration<double>(pose.exposure - flight.start).count());
     add_track(sums[pose.target], position - truth, truth, scenario, s.calibration);
+    if (const auto covariance = covariance_of(track))
+      add_consistency(sums[pose.target], position - truth, *covariance);
     const transforms::AzEl angles = simulator.true_angles(pose.exposure);
     az2 += std::pow(transforms::rad_to_arcsec(transforms::wrap_pi(
                         transforms::deg_to_rad(track.value("azimuth_deg", 0.0)) - angles.azimuth_rad)),
@@ -180,6 +208,8 @@ Summary summarize(const Scenario& scenario, const Json& live, const CalibrationR
     e.max_fraction_of_range = ts.max_fraction;
     e.expected_noise_rms_m = rms(ts.noise2, ts.n);
     e.calibration_sigma_rms_m = rms(ts.calibration2, ts.n);
+    e.mean_nees = ts.n ? ts.nees / static_cast<double>(ts.n) : 0.0;
+    e.sigma_coverage = ts.n ? static_cast<double>(ts.within) / (3.0 * static_cast<double>(ts.n)) : 0.0;
     s.targets.push_back(e);
   }
   return s;

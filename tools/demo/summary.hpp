@@ -53,6 +53,12 @@ struct TargetError {
   /// daemon's calibration 1σ propagated to each track (station position and heading × range).
   double expected_noise_rms_m = 0.0;
   double calibration_sigma_rms_m = 0.0;
+  /// How well each `ok` TRACK's own covariance describes its error: the mean of eᵀΣ⁻¹e (3 when Σ is
+  /// right), and the fraction of the whitened error's components within ±1 (68.3 %). The tracks of
+  /// one flight share one calibration's error, so these scatter more from run to run than as many
+  /// independent tracks would.
+  double mean_nees = 0.0;
+  double sigma_coverage = 0.0;
 };
 
 struct Traffic {
