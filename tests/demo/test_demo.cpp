@@ -62,9 +62,13 @@ TEST(Demo, FastRunCalibratesWithinThreeSigmaAndTracksBothTargetsWithoutLoss) {
   EXPECT_EQ(t["poses_without_track"].get<std::size_t>(), 0u);
   EXPECT_EQ(t["tracks_unmatched"].get<std::size_t>(), 0u);
   // Interpolated (ok), or, where a loaded machine held the encoder's bytes past the POSE's arrival,
-  // extrapolated: the daemon must say so, never ok, and nothing else is a healthy daemon's answer.
+  // extrapolated, or time_uncertain where it held them long enough to blur their time: the daemon
+  // must say so, never ok, and nothing else is a healthy daemon's answer.
   const auto ok = t["statuses"].value("ok", std::size_t{0});
-  EXPECT_EQ(ok + t["statuses"].value("extrapolated", std::size_t{0}), poses) << t["statuses"].dump();
+  EXPECT_EQ(ok + t["statuses"].value("extrapolated", std::size_t{0}) +
+                t["statuses"].value("time_uncertain", std::size_t{0}),
+            poses)
+      << t["statuses"].dump();
   EXPECT_GE(ok, poses * 9 / 10) << "most tracks are interpolated between two encoder samples: "
                                 << t["statuses"].dump();
   // The angles each `ok` TRACK used, against the turntable's true angles at its t_ns: the noise of one
