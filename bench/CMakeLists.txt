@@ -10,7 +10,7 @@ endfunction()
 fieldtrack_add_bench(bench_transforms SOURCES bench_transforms.cpp LIBS fieldtrack::transforms)
 fieldtrack_add_bench(bench_calib SOURCES bench_calib.cpp LIBS fieldtrack::calib)
 fieldtrack_add_bench(bench_drivers SOURCES bench_drivers.cpp LIBS fieldtrack::drivers_internal)
-fieldtrack_add_bench(bench_daemon SOURCES bench_daemon.cpp LIBS fieldtrack::protocol)
+fieldtrack_add_bench(bench_daemon SOURCES bench_daemon.cpp LIBS fieldtrack::protocol fieldtrack::service_internal)
 
 # fieldtrack-load: fieldtrackd's POSE -> TRACK latency, loss and memory figures (bench/README.md).
 add_executable(fieldtrack-load load/main.cpp load/load_step.cpp load/system_under_test.cpp)

@@ -3,20 +3,20 @@
 // d/dθ (R(θ)·v) = e × (R(θ)·v) for R about e.
 #include "fieldtrack/transforms/chain_jacobian.hpp"
 
-#include "fieldtrack/transforms/angles.hpp"
+#include <cmath>
 
 namespace fieldtrack::transforms {
 
 PointJacobians point_jacobians(const FieldChain& chain, AzEl encoder, const Eigen::Vector3d& p_C) {
-  const StationPose& s = chain.station;
-  const AzEl angles = true_angles(s, encoder);
+  const AzEl angles = true_angles(chain.station, encoder);
+  const double ca = std::cos(angles.azimuth_rad), sa = std::sin(angles.azimuth_rad);
+  const double cb = std::cos(angles.elevation_rad), sb = std::sin(angles.elevation_rad);
   const Eigen::Vector3d e_x = Eigen::Vector3d::UnitX(), e_y = Eigen::Vector3d::UnitY(),
                         e_z = Eigen::Vector3d::UnitZ();
 
-  const Eigen::Vector3d q = chain.T_E_C.apply(p_C);        // the point in E
-  const Eigen::Vector3d w = Rx(angles.elevation_rad) * q;  // after the elevation axis
-  const Eigen::Matrix3d R_R_E = T_R_E(angles).rotation();
-  const Eigen::Vector3d u = R_R_E * q;  // the point in R, from R's origin
+  const Eigen::Vector3d q = chain.T_E_C.apply(p_C);                        // the point in E
+  const Eigen::Vector3d w(q.x(), cb * q.y() - sb * q.z(), sb * q.y() + cb * q.z());  // Rx(b)·q
+  const Eigen::Vector3d u(ca * w.x() - sa * w.y(), sa * w.x() + ca * w.y(), w.z());  // Rz(a)·w, in R
   const Eigen::Matrix3d& R_G_R = chain.T_G_R.rotation();
   const Eigen::Vector3d v = R_G_R * u;  // the same, in G's axes
 
@@ -24,15 +24,17 @@ PointJacobians point_jacobians(const FieldChain& chain, AzEl encoder, const Eige
   j.station.setZero();
   j.station.leftCols<3>().setIdentity();
   j.station.col(3) = e_z.cross(v);
-  const Eigen::Matrix3d R_z = Rz(s.heading_rad), R_y = Ry(s.tilt_y_rad), R_x = Rx(s.tilt_x_rad);
-  const Eigen::Vector3d after_x = R_x * u;
-  j.station.col(4) = R_z * R_y * e_x.cross(after_x);
-  j.station.col(5) = R_z * e_y.cross(R_y * after_x);
+  // Rx(tilt_x)·u = (Rz·Ry)ᵀ·v and Ry(tilt_y)·Rx(tilt_x)·u = Rzᵀ·v: no angle is evaluated again.
+  j.station.col(4) = chain.R_heading_tilt_y * e_x.cross(chain.R_heading_tilt_y.transpose() * v);
+  j.station.col(5) = chain.R_heading * e_y.cross(chain.R_heading.transpose() * v);
 
   j.encoder.col(0) = R_G_R * e_z.cross(u);
-  j.encoder.col(1) = R_G_R * Rz(angles.azimuth_rad) * e_x.cross(w);
+  const Eigen::Vector3d dw = e_x.cross(w);  // d(Rx(b)·q)/db
+  j.encoder.col(1) = R_G_R * Eigen::Vector3d(ca * dw.x() - sa * dw.y(), sa * dw.x() + ca * dw.y(), dw.z());
   j.station.col(6) = -j.encoder.col(1);  // the encoder reads true elevation + index
 
+  Eigen::Matrix3d R_R_E;
+  R_R_E << ca, -sa * cb, sa * sb, sa, ca * cb, -ca * sb, 0.0, sb, cb;
   j.camera = R_G_R * R_R_E * chain.T_E_C.rotation();
   return j;
 }

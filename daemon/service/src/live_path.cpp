@@ -40,18 +40,17 @@ TrackStatus status_of(transforms::HistoryStatus history, bool calibrated, bool t
   return time_uncertain ? TrackStatus::time_uncertain : TrackStatus::ok;
 }
 
-// The turntable's angular rate at t in rad/s per axis, from the angles at t and 50 ms before (long
+// The turntable's angular rate at t in rad/s per axis, from the angles at t (\p now) and 50 ms before (long
 // enough that encoder noise does not pass for motion). Zero when the history cannot say (then only
 // the plain time bound judges the time, and no motion enters the covariance).
 transforms::AzEl turning_rate(const transforms::EncoderHistory& history, transforms::UnixTime t,
-                              const transforms::HistoryLimits& limits) {
+                              const transforms::HistoryLookup& now, const transforms::HistoryLimits& limits) {
   constexpr auto kSpan = std::chrono::milliseconds(50);
   const auto usable = [](const transforms::HistoryLookup& l) {
     return l.status == transforms::HistoryStatus::interpolated ||
            l.status == transforms::HistoryStatus::extrapolated;
   };
   const transforms::HistoryLookup before = history.at(t - kSpan, limits);
-  const transforms::HistoryLookup now = history.at(t, limits);
   if (!usable(before) || !usable(now)) return {};
   const double span_s = std::chrono::duration<double>(kSpan).count();
   return {transforms::wrap_pi(now.angles.azimuth_rad - before.angles.azimuth_rad) / span_s,
@@ -177,6 +176,7 @@ void LivePath::set_calibration(std::shared_ptr<const LiveStation> calibration) {
 TrackMessage LivePath::convert(const PoseMessage& pose) {
   const transforms::UnixTime t{std::chrono::nanoseconds(pose.t_ns)};
   transforms::HistoryLookup lookup = history_.at(t, config_.limits);
+  const transforms::AzEl rate = turning_rate(history_, t, lookup, config_.limits);
   // How far the angles' time may be from t_ns: the samples' own uncertainty, and under "latest"
   // also the distance from t_ns to the newest sample, whose angles are taken whatever t_ns says.
   std::chrono::nanoseconds uncertainty = uncertainty_.at(t);
@@ -187,7 +187,6 @@ TrackMessage LivePath::convert(const PoseMessage& pose) {
     uncertainty = uncertainty_.at(history_.newest().time);
     misalignment = std::chrono::abs(t - history_.newest().time);
   }
-  const transforms::AzEl rate = turning_rate(history_, t, config_.limits);
   const double time_error_s = std::chrono::duration<double>(uncertainty + misalignment).count();
   const bool time_uncertain = uncertainty > config_.max_time_uncertainty ||
                               turning_deg_s(rate) * time_error_s > config_.max_time_error_deg;
