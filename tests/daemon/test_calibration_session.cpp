@@ -985,6 +985,11 @@ PelcoCheckRun run_pelco_checks(int calibrations, int marks_each, double aim_arcs
         ADD_FAILURE() << "check of " << mark.id << " did not complete";
         return out;
       }
+      if (std::get<CheckCompleted>(*outcome).averaged.sample_count != config.average_samples) {
+        ADD_FAILURE() << "check of " << mark.id << " averaged "
+                      << std::get<CheckCompleted>(*outcome).averaged.sample_count << " samples";
+        return out;
+      }
       const CheckResult& r = std::get<CheckCompleted>(*outcome).check;
       ++out.checks;
       out.passed += r.within_3_sigma ? 1 : 0;
