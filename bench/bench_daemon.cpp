@@ -62,7 +62,7 @@ BENCHMARK(BM_EncodeTrack);
 void BM_EncodeTrackWithCovariance(benchmark::State& state) {
   TrackMessage t = example_track();
   t.position_cov_m2 = std::array<double, 6>{0.0123456789012345, -0.0012345678901234, 0.0001234567890123,
-                                            1.0123456789012345, 0.0312345678901234, 0.0212345678901234};
+                                            1.0123456789012345, 0.0312345678901234,  0.0212345678901234};
   t.position_sigma_m = std::array<double, 3>{0.1111111111111111, 1.0061483677610455, 0.1457166563190451};
   for (auto _ : state) {
     auto datagram = encode_track(t);

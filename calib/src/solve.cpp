@@ -370,6 +370,14 @@ Result<Solution> solve_automatic(const Problem& problem, const PreparedProblem& 
 
 }  // namespace
 
+Eigen::MatrixXd Solution::station_covariance() const {
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(kTiltParams, kTiltParams);
+  const Eigen::Index n = std::min<Eigen::Index>(covariance.rows(), kTiltParams);
+  if (covariance.cols() == covariance.rows()) c.topLeftCorner(n, n) = covariance.topLeftCorner(n, n);
+  if (model == Model::level) c.block<3, 3>(kTiltX, kTiltX) = unresolved_tilt_covariance;
+  return c;
+}
+
 Result<Solution> solve(const Problem& problem) {
   Result<PreparedProblem> prepared = detail::prepare(problem);
   if (!prepared) return prepared.error();

@@ -74,9 +74,9 @@ std::optional<std::string> StreamConfig::validate() const {
 }
 
 std::chrono::nanoseconds DriverConfig::round_trip() const {
-  // Pelco-D: 7 + 7 bytes; FLIR PTU: "PP " and "* -1234567\r\n" at the longest.
-  constexpr std::int64_t kCharacters = 14;
-  return kCharacters * serial.character_time() + fixed_latency;
+  // Pelco-D: 7 + 7 bytes; FLIR PTU: "PP " (3) and "* -1234567\r\n" (12) at the longest.
+  const std::int64_t characters = protocol == Protocol::kFlirPtu ? 15 : 14;
+  return characters * serial.character_time() + fixed_latency;
 }
 
 std::chrono::nanoseconds DriverConfig::poll_cycle() const {

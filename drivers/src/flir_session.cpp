@@ -112,6 +112,7 @@ class FlirSession final : public PolledSession<flir::ReplyParser, Pending> {
     if (r.kind == flir::ReplyKind::kError) {
       ++host_.counters().device_errors;
       host_.device_message("'" + p->text + "': " + r.text);
+      if (p->cmd == Cmd::kPanPos || p->cmd == Cmd::kTiltPos) ask_again();  // that axis's reading is still due
     } else {
       accept(p->cmd, r, rx);
     }
@@ -133,7 +134,10 @@ class FlirSession final : public PolledSession<flir::ReplyParser, Pending> {
     }
     const bool pan = cmd == Cmd::kPanPos;
     const double deg = static_cast<double>(*v) * (pan ? pan_res_arcsec_ : tilt_res_arcsec_) / 3600.0;
-    if (std::abs(deg) > 360.0) return reject();
+    if (std::abs(deg) > 360.0) {
+      ask_again();
+      return reject();
+    }
     reading(pan ? Axis::kPan : Axis::kTilt, deg, rx, r.end_offset, r.length);
   }
 

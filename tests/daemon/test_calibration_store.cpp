@@ -190,7 +190,9 @@ TEST(CalibrationStore, RoundTripIsBitExactAcrossReopen) {
   station.tilt_x_rad = std::numeric_limits<double>::denorm_min();
   station.tilt_y_rad = -std::numeric_limits<double>::min();
   record.solution.covariance(0, 0) = std::numeric_limits<double>::max();
-  record.solution.covariance(1, 2) = 123456789.12345678;
+  // A covariance still (symmetric, correlations within ±1), with digits that must survive.
+  record.solution.covariance(1, 1) = record.solution.covariance(2, 2) = 2e8;
+  record.solution.covariance(1, 2) = record.solution.covariance(2, 1) = 123456789.12345678;
   record.note = "after the storm \"re-survey\"\n\tP3 moved 2 cm — 3σ check ok";
 
   StoredCalibration committed = [&] {
@@ -463,6 +465,22 @@ TEST(CalibrationStore, DamagedNewestFileFallsBackToTheOlderRecord) {
 
 // A CRC proves the bytes are those written, not that what was written is whole: each row is a
 // record a faulty writer could have produced, with the rule its decoding must name.
+TEST(CalibrationRecordCodec, AnAutoProblemKeepsTheModelItChose) {
+  // The guided session's default: the problem asks for auto, the solution is what auto chose.
+  for (const int k : {1, 2}) {
+    CalibrationRecord record = make_record(k);  // 1: tilt, 2: level
+    record.id = "cal-test";
+    record.problem.model = calib::Model::automatic;
+    const auto text = encode_calibration(record);
+    ASSERT_TRUE(text);
+    EXPECT_NE(text.value().find(R"("model": "auto")"), std::string::npos) << text.value();
+    const auto decoded = decode_calibration(text.value());
+    ASSERT_TRUE(decoded) << decoded.error().reason;
+    EXPECT_EQ(decoded.value().problem.model, calib::Model::automatic);
+    EXPECT_EQ(decoded.value().solution.model, record.solution.model);
+  }
+}
+
 TEST(CalibrationRecordCodec, ALevelSolutionKeepsTheTiltItCouldNotRuleOut) {
   CalibrationRecord record = make_record(2);
   record.id = "cal-test";
@@ -523,8 +541,24 @@ TEST(CalibrationRecordCodec, RefusesARecordThatContradictsItself) {
        "record.solution.station.tilt_y_rad: must be 0 for model level (only the tilt model solves it), got "
        "1e-05"},
       {"a tilt solution with a tilt it could not resolve", 1,
-       [](CalibrationRecord& r) { r.solution.unresolved_tilt_covariance = Eigen::Matrix3d::Identity() * 1e-8; },
+       [](CalibrationRecord& r) {
+         r.solution.unresolved_tilt_covariance = Eigen::Matrix3d::Identity() * 1e-8;
+       },
        "record.solution.unresolved_tilt_covariance: only a level solution has one, this one is tilt"},
+      {"an asymmetric covariance", 1, [](CalibrationRecord& r) { r.solution.covariance(0, 1) *= 2.0; },
+       "record.solution.covariance[0][1]: not equal to record.solution.covariance[1][0] (not symmetric)"},
+      {"a correlation beyond one", 2,
+       [](CalibrationRecord& r) {
+         r.solution.covariance(0, 3) = r.solution.covariance(3, 0) =
+             1.1 * std::sqrt(r.solution.covariance(0, 0) * r.solution.covariance(3, 3));
+       },
+       "record.solution.covariance[0][3]: a correlation beyond ±1 with its variances"},
+      {"a negative unresolved tilt variance", 2,
+       [](CalibrationRecord& r) { r.solution.unresolved_tilt_covariance(1, 1) = -1e-8; },
+       "record.solution.unresolved_tilt_covariance[1][1]: must be >= 0"},
+      {"a negative residual sigma", 1,
+       [](CalibrationRecord& r) { r.solution.residuals[0].sigma_rad = -1e-5; },
+       "record.solution.residuals[0].sigma_rad: must be >= 0"},
       {"a level solution with an elevation-index sigma", 2,
        [](CalibrationRecord& r) { r.solution.sigma.elevation_index_rad = 1e-6; },
        "record.solution.sigma.elevation_index_rad: must be 0 for model level"},

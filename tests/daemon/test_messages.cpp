@@ -451,6 +451,8 @@ TEST(DecodePose, TakesAPositiveSemiDefiniteCovariance) {
       {"[-1,0,0,1,0,1]", DropReason::bad_value, "position_cov_m2: a variance is negative"},
       {"[1,2,0,1,0,1]", DropReason::bad_value, "position_cov_m2: not positive semi-definite"},
       {"[0,1,0,0,0,0]", DropReason::bad_value, "position_cov_m2: not positive semi-definite"},
+      // A correlation of 3 between a large and a tiny variance.
+      {"[1,3e-5,0,1e-10,0,1]", DropReason::bad_value, "position_cov_m2: not positive semi-definite"},
       // Pairwise fine, the whole not: correlations 0.9, 0.9 and −0.9.
       {"[1,0.9,0.9,1,-0.9,1]", DropReason::bad_value, "position_cov_m2: not positive semi-definite"},
       {"[1,0,0,1,0]", DropReason::bad_value, "position_cov_m2: expected 6 numbers, got 5"},

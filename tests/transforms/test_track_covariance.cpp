@@ -87,6 +87,13 @@ TEST(AngleCovariance, AStaleLookupCarriesTheMotionSinceTheNewestSample) {
   l.age = milliseconds(100);
   // Held at the newest sample for 100 ms while turning 0.5 rad/s: 0.05 rad.
   EXPECT_NEAR(angle_covariance(m, l, {0.5, 0}, nanoseconds(0))(0, 0), 0.05 * 0.05, 1e-15);
+  // The one reading held, not an extrapolation 100 spans out: σ², not ((1 − f)² + f²)·σ², and no bend.
+  TrackErrorModel noisy;
+  noisy.encoder_sigma_rad = 1e-4;
+  noisy.max_acceleration_rad_s2 = 10.0;
+  l.fraction = 101.0;
+  l.acceleration = {10.0, 10.0};
+  EXPECT_NEAR(angle_covariance(noisy, l, {0.0, 0.0}, nanoseconds(0))(1, 1), 1e-8, 1e-20);
 }
 
 TEST(PoseCovariance, LateralAsAnAngleDepthAsAFractionOfRange) {

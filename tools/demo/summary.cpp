@@ -70,7 +70,8 @@ struct TargetSums {
   double max_m = 0.0, max_fraction = 0.0;
   double range_min = 1e300, range_max = 0.0;
   double nees = 0.0;
-  std::size_t within = 0;  ///< whitened error components within ±1
+  std::size_t judged_nees = 0;  ///< `ok` TRACKs with a usable covariance
+  std::size_t within = 0;       ///< whitened error components within ±1
 };
 
 // The TRACK's position_cov_m2 as a matrix; nullopt when it has none or it is not one.
@@ -91,6 +92,7 @@ void add_consistency(TargetSums& s, const Eigen::Vector3d& error, const Eigen::M
   const Eigen::LLT<Eigen::Matrix3d> llt(covariance);
   if (llt.info() != Eigen::Success) return;
   const Eigen::Vector3d z = llt.matrixL().solve(error);
+  ++s.judged_nees;
   s.nees += z.squaredNorm();
   for (int i = 0; i < 3; ++i) s.within += std::abs(z(i)) <= 1.0 ? 1 : 0;
 }
@@ -208,8 +210,9 @@ Summary summarize(const Scenario& scenario, const Json& live, const CalibrationR
     e.max_fraction_of_range = ts.max_fraction;
     e.expected_noise_rms_m = rms(ts.noise2, ts.n);
     e.calibration_sigma_rms_m = rms(ts.calibration2, ts.n);
-    e.mean_nees = ts.n ? ts.nees / static_cast<double>(ts.n) : 0.0;
-    e.sigma_coverage = ts.n ? static_cast<double>(ts.within) / (3.0 * static_cast<double>(ts.n)) : 0.0;
+    const auto k = static_cast<double>(ts.judged_nees);
+    e.mean_nees = ts.judged_nees ? ts.nees / k : 0.0;
+    e.sigma_coverage = ts.judged_nees ? static_cast<double>(ts.within) / (3.0 * k) : 0.0;
     s.targets.push_back(e);
   }
   return s;

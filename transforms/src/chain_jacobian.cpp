@@ -14,7 +14,7 @@ PointJacobians point_jacobians(const FieldChain& chain, AzEl encoder, const Eige
   const Eigen::Vector3d e_x = Eigen::Vector3d::UnitX(), e_y = Eigen::Vector3d::UnitY(),
                         e_z = Eigen::Vector3d::UnitZ();
 
-  const Eigen::Vector3d q = chain.T_E_C.apply(p_C);                        // the point in E
+  const Eigen::Vector3d q = chain.T_E_C.apply(p_C);                                  // the point in E
   const Eigen::Vector3d w(q.x(), cb * q.y() - sb * q.z(), sb * q.y() + cb * q.z());  // Rx(b)·q
   const Eigen::Vector3d u(ca * w.x() - sa * w.y(), sa * w.x() + ca * w.y(), w.z());  // Rz(a)·w, in R
   const Eigen::Matrix3d& R_G_R = chain.T_G_R.rotation();

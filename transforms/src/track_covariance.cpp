@@ -20,7 +20,10 @@ PackedCovariance pack(const Eigen::Matrix3d& m) {
 
 Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLookup& lookup, AzEl rate,
                                  std::chrono::nanoseconds time_sigma) {
-  const double span_s = std::chrono::duration<double>(lookup.span).count();
+  // A stale lookup holds the newest reading: one reading, no interpolation, no bend; the motion since
+  // is added below.
+  const bool held = lookup.status == HistoryStatus::stale;
+  const double span_s = held ? 0.0 : std::chrono::duration<double>(lookup.span).count();
   const double f = lookup.fraction;
   // a·(1 − f) + b·f of two readings with independent errors: variance ((1 − f)² + f²) of one.
   const double independent = span_s > 0.0 ? (1.0 - f) * (1.0 - f) + f * f : 1.0;
@@ -45,7 +48,7 @@ Eigen::Matrix2d angle_covariance(const TrackErrorModel& model, const HistoryLook
   const Eigen::Vector2d turning(rate.azimuth_rad, rate.elevation_rad);
   const double time_s = std::chrono::duration<double>(time_sigma).count();
   c += turning * turning.transpose() * (time_s * time_s);
-  if (lookup.status == HistoryStatus::stale) {
+  if (held) {
     // Held at the newest sample while the head went on turning for `age`.
     const double age_s = std::chrono::duration<double>(lookup.age).count();
     c += turning * turning.transpose() * (age_s * age_s);

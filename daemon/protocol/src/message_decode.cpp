@@ -36,19 +36,19 @@ WireResult<std::array<double, 4>> unit_quaternion(const std::array<double, 4>& q
 std::optional<WireError> check_covariance(const std::array<double, 6>& c, std::string_view name) {
   const double xx = c[0], xy = c[1], xz = c[2], yy = c[3], yz = c[4], zz = c[5];
   if (xx < 0 || yy < 0 || zz < 0) return bad_value(std::string(name) + ": a variance is negative");
-  const double scale = std::max({xx, yy, zz});
-  if (scale == 0) {
-    if (xy != 0 || xz != 0 || yz != 0) return bad_value(std::string(name) + ": not positive semi-definite");
-    return std::nullopt;
-  }
-  // Minors of the matrix scaled to a largest variance of 1; 1e-9 absorbs the rounding of a
-  // correlation of ±1 written in decimal.
-  const double a = xx / scale, b = xy / scale, d = xz / scale, e = yy / scale, f = yz / scale, g = zz / scale;
-  const double tolerance = 1e-9;
-  const double minor_xy = a * e - b * b, minor_xz = a * g - d * d, minor_yz = e * g - f * f;
-  const double det = a * (e * g - f * f) - b * (b * g - f * d) + d * (b * f - e * d);
-  if (minor_xy < -tolerance || minor_xz < -tolerance || minor_yz < -tolerance || det < -tolerance)
-    return bad_value(std::string(name) + ": not positive semi-definite");
+  const auto not_psd = [&] { return bad_value(std::string(name) + ": not positive semi-definite"); };
+  // Each pair: a correlation within ±1 of its own two variances (1e-9 absorbs the rounding of ±1
+  // written in decimal), so a tiny variance cannot hide behind a large one.
+  const double sx = std::sqrt(xx), sy = std::sqrt(yy), sz = std::sqrt(zz);
+  constexpr double kTolerance = 1e-9;
+  if (std::abs(xy) > sx * sy * (1 + kTolerance) || std::abs(xz) > sx * sz * (1 + kTolerance) ||
+      std::abs(yz) > sy * sz * (1 + kTolerance))
+    return not_psd();
+  if (sx == 0 || sy == 0 || sz == 0) return std::nullopt;  // a zero variance with zero covariances
+  // The whole: the determinant of the correlation matrix.
+  const double r_xy = xy / (sx * sy), r_xz = xz / (sx * sz), r_yz = yz / (sy * sz);
+  const double det = 1 + 2 * r_xy * r_xz * r_yz - r_xy * r_xy - r_xz * r_xz - r_yz * r_yz;
+  if (det < -kTolerance) return not_psd();
   return std::nullopt;
 }
 

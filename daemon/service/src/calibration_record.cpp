@@ -34,7 +34,15 @@ std::string hex(std::uint32_t value, int digits) {
 }
 
 std::string model_name(calib::Model model) {
-  return model == calib::Model::tilt ? "tilt" : "level";
+  switch (model) {
+    case calib::Model::tilt:
+      return "tilt";
+    case calib::Model::automatic:
+      return "auto";
+    case calib::Model::level:
+      break;
+  }
+  return "level";
 }
 
 // ---- Encoding ----
@@ -137,11 +145,16 @@ std::string text(const Json& object, const std::string& path, std::string_view k
   return json::expect_string(json::require(object, path, key), json::join(path, key));
 }
 
-calib::Model decode_model(const Json& object, const std::string& path) {
+// A problem may ask for "auto"; a solution is always the model it solved.
+calib::Model decode_model(const Json& object, const std::string& path, bool allow_auto) {
   const std::string name = text(object, path, "model");
   if (name == "level") return calib::Model::level;
   if (name == "tilt") return calib::Model::tilt;
-  throw FieldError(json::join(path, "model") + ": expected \"level\" or \"tilt\", got \"" + name + "\"");
+  if (allow_auto && name == "auto") return calib::Model::automatic;
+  throw FieldError(json::join(path, "model") +
+                   (allow_auto ? ": expected \"level\", \"tilt\" or \"auto\", got \""
+                               : ": expected \"level\" or \"tilt\", got \"") +
+                   name + "\"");
 }
 
 transforms::StationPose decode_station(const Json& value, const std::string& path) {
@@ -225,7 +238,8 @@ std::vector<calib::Sighting> decode_sightings(const Json& value, const std::stri
     sightings.push_back({text(value[i], p, "point"),
                          {number(value[i], p, "azimuth_rad"), number(value[i], p, "elevation_rad")},
                          value[i].contains("sigma_rad") ? number(value[i], p, "sigma_rad") : 0.0});
-    if (!(sightings.back().sigma_rad >= 0.0) || !std::isfinite(sightings.back().sigma_rad)) {
+    if (value[i].contains("sigma_rad") &&
+        !(sightings.back().sigma_rad > 0.0 && std::isfinite(sightings.back().sigma_rad))) {
       throw FieldError(json::join(p, "sigma_rad") + ": must be finite and > 0 (or absent), got " +
                        Json(sightings.back().sigma_rad).dump());
     }
@@ -236,7 +250,7 @@ std::vector<calib::Sighting> decode_sightings(const Json& value, const std::stri
 calib::Problem decode_problem(const Json& value, const std::string& path) {
   object_with(value, path, {"model", "sigma_rad", "control_points", "sightings"});
   calib::Problem problem;
-  problem.model = decode_model(value, path);
+  problem.model = decode_model(value, path, true);
   problem.sigma_rad = number(value, path, "sigma_rad");
   problem.control_points =
       decode_control_points(json::require(value, path, "control_points"), json::join(path, "control_points"));
@@ -281,7 +295,7 @@ calib::Solution decode_solution(const Json& value, const std::string& path) {
               {"model", "method", "station", "covariance", "unresolved_tilt_covariance", "sigma", "rms_rad",
                "residuals", "warnings", "iterations"});
   calib::Solution s;
-  s.model = decode_model(value, path);
+  s.model = decode_model(value, path, false);
   s.method = decode_method(value, path);
   s.station = decode_station(json::require(value, path, "station"), json::join(path, "station"));
   s.covariance =
@@ -336,6 +350,25 @@ void check_zero_for_level(double value, const std::string& path) {
                      Json(value).dump());
 }
 
+// A covariance every TRACK will carry: non-negative variances, symmetric, and no correlation beyond
+// ±1 (|c_ij| <= sqrt(c_ii c_jj)); both up to 1e-9 of sqrt(c_ii c_jj), the rounding of an inverse.
+void check_covariance(const Eigen::MatrixXd& c, const std::string& path) {
+  const auto at = [&](Eigen::Index i, Eigen::Index j) {
+    return json::index(json::index(path, static_cast<std::size_t>(i)), static_cast<std::size_t>(j));
+  };
+  for (Eigen::Index k = 0; k < c.rows(); ++k) check_non_negative(c(k, k), at(k, k));
+  for (Eigen::Index i = 0; i < c.rows(); ++i) {
+    for (Eigen::Index j = i + 1; j < c.cols(); ++j) {
+      const double scale = std::sqrt(c(i, i) * c(j, j));
+      if (std::abs(c(i, j) - c(j, i)) > 1e-9 * scale)
+        throw FieldError(at(i, j) + ": not equal to " + at(j, i) + " (not symmetric)");
+      if (std::abs(c(i, j)) > scale * (1.0 + 1e-9))
+        throw FieldError(at(i, j) + ": a correlation beyond ±1 with its variances, got " +
+                         Json(c(i, j)).dump());
+    }
+  }
+}
+
 void check_model_fields(const calib::Solution& s) {
   const calib::StationSigma& sigma = s.sigma;
   for (const auto& [value, name] : {std::pair{sigma.x_m, "x_m"},
@@ -347,11 +380,8 @@ void check_model_fields(const calib::Solution& s) {
                                     {sigma.elevation_index_rad, "elevation_index_rad"}}) {
     check_non_negative(value, std::string("record.solution.sigma.") + name);
   }
-  for (Eigen::Index k = 0; k < s.covariance.rows(); ++k) {
-    check_non_negative(s.covariance(k, k),
-                       json::index(json::index("record.solution.covariance", static_cast<std::size_t>(k)),
-                                   static_cast<std::size_t>(k)));
-  }
+  check_covariance(s.covariance, "record.solution.covariance");
+  check_covariance(s.unresolved_tilt_covariance, "record.solution.unresolved_tilt_covariance");
   if (s.model != calib::Model::level) return;
   check_zero_for_level(s.station.tilt_x_rad, "record.solution.station.tilt_x_rad");
   check_zero_for_level(s.station.tilt_y_rad, "record.solution.station.tilt_y_rad");
@@ -374,13 +404,14 @@ void check_residuals(const calib::Problem& problem, const calib::Solution& s) {
                        std::to_string(i) + "] (\"" + problem.sightings[i].point_id + "\")");
     }
     check_non_negative(s.residuals[i].normalized, path + ".normalized");
+    check_non_negative(s.residuals[i].sigma_rad, path + ".sigma_rad");
   }
 }
 
 void check_consistency(const CalibrationRecord& record) {
   check_problem(record.problem);
   const calib::Solution& s = record.solution;
-  if (s.model != record.problem.model) {
+  if (record.problem.model != calib::Model::automatic && s.model != record.problem.model) {
     throw FieldError("record.solution.model: \"" + model_name(s.model) + "\" is not the problem's model (\"" +
                      model_name(record.problem.model) + "\")");
   }

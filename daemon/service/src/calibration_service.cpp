@@ -323,7 +323,8 @@ void CalibrationService::make_live(StoredCalibration stored, std::string_view ho
 std::optional<LiveCalibration> CalibrationService::live_calibration() const {
   if (!live_) return std::nullopt;
   const CalibrationRecord& r = live_->record;
-  return LiveCalibration{r.solution.station, r.solution.covariance, r.problem.sigma_rad,
+  // The covariance every TRACK carries, tilt terms included (a level solution's as auto left them).
+  return LiveCalibration{r.solution.station, r.solution.station_covariance(), r.problem.sigma_rad,
                          r.problem.control_points};
 }
 

@@ -3,7 +3,6 @@
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
-#include <algorithm>
 
 #include <algorithm>
 #include <fstream>

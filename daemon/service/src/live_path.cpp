@@ -125,11 +125,7 @@ std::shared_ptr<const LiveStation> make_live_station(std::string id, const calib
   auto live = std::make_shared<LiveStation>();
   live->id = std::move(id);
   live->station = solution.station;
-  const Eigen::Index n = std::min<Eigen::Index>(solution.covariance.rows(), transforms::kStationParams);
-  if (solution.covariance.cols() == solution.covariance.rows())
-    live->covariance.topLeftCorner(n, n) = solution.covariance.topLeftCorner(n, n);
-  if (solution.model == calib::Model::level)
-    live->covariance.block<3, 3>(calib::kTiltX, calib::kTiltX) = solution.unresolved_tilt_covariance;
+  live->covariance = solution.station_covariance();
   return live;
 }
 
@@ -218,9 +214,13 @@ TrackMessage LivePath::convert(const PoseMessage& pose) {
     const Eigen::Vector3d p_C(pose.position_m[0], pose.position_m[1], pose.position_m[2]);
     const Eigen::Matrix3d camera = pose.position_cov_m2 ? transforms::unpack(*pose.position_cov_m2)
                                                         : transforms::pose_covariance(errors_, p_C);
+    // Under "latest" the misalignment already is the time since the newest sample: a stale lookup's
+    // own motion term would count it twice.
+    transforms::HistoryLookup judged = lookup;
+    if (config_.alignment == TimeAlignment::latest) judged.age = std::chrono::nanoseconds{0};
     const Eigen::Matrix3d c = transforms::position_covariance(
         transforms::point_jacobians(chain_, lookup.angles, p_C), station_covariance_,
-        transforms::angle_covariance(errors_, lookup, rate, time_sigma), camera);
+        transforms::angle_covariance(errors_, judged, rate, time_sigma), camera);
     track.position_cov_m2 = transforms::pack(c);
     track.position_sigma_m =
         std::array<double, 3>{std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2))};

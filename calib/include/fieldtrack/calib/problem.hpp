@@ -97,6 +97,12 @@ struct Solution {
   /// fit the data (a station that is not level solved as level, a wrong σ, a wrong mark coordinate).
   /// The first warning names the likely cause. A misfit solution is shown, never offered as good.
   bool model_misfit() const { return !global_test.passed(); }
+
+  /// \brief The station's covariance as everything downstream of the solver takes it (every TRACK,
+  /// the drift check): kTiltParams square in the order of Param, with the tilt terms the tilt model
+  /// solved, or for a level solution the tilt auto could not rule out (unresolved_tilt_covariance),
+  /// else zero.
+  Eigen::MatrixXd station_covariance() const;
 };
 
 }  // namespace fieldtrack::calib
