@@ -63,7 +63,11 @@ TrackMessage track(std::uint64_t n) {
 }
 
 // The daemon's TrackPublisher on its own io_context thread, publishing one TRACK every 10 ms and
-// keeping those that reached a subscriber.
+// keeping those that reached a subscriber. The destructor's join needs the io thread to run out of
+// work, so the tick must not re-arm once stopped, and timer_.cancel() alone does not ensure that: a
+// wait already due may have its completion queued behind the stop, where cancel() cannot take it
+// back and it runs with success (Asio's note on basic_waitable_timer::cancel). The tick checks
+// stopped_, as Daemon's timers check running_.
 class LivePublisher {
  public:
   explicit LivePublisher(std::size_t max_subscribers = 16)
@@ -88,10 +92,28 @@ class LivePublisher {
     boost::asio::post(io_, [&task] { task(); });
     return result.get();
   }
+  /// Queues \p f on the io thread and returns at once.
+  template <typename F>
+  void post(F f) {
+    boost::asio::post(io_, std::move(f));
+  }
 
+  /// On the io thread: no more ticks, the publisher closed. The waits timer_.cancel() took back:
+  /// 0 when the next tick was already due and its completion queued (or nothing was armed).
+  std::size_t stop() {
+    stopped_ = true;
+    const std::size_t cancelled = timer_.cancel();
+    publisher_.stop();
+    return cancelled;
+  }
+  /// On the io thread: when the next tick is due.
+  std::chrono::steady_clock::time_point next_tick() const { return timer_.expiry(); }
+
+  /// The TRACKs sent so far, read on the io thread: one the watch printed was sent by a tick that
+  /// has finished (and recorded it) by then, even when the io thread was preempted between the
+  /// send and the record.
   std::vector<TrackMessage> sent() {
-    std::lock_guard lock(mutex_);
-    return sent_;
+    return on_io([this] { return sent_; });
   }
 
  private:
@@ -104,12 +126,9 @@ class LivePublisher {
   void arm() {
     timer_.expires_after(10ms);
     timer_.async_wait([this](const boost::system::error_code& ec) {
-      if (ec) return;
+      if (ec || stopped_) return;
       const TrackMessage t = track(next_++);
-      if (publisher_.publish(t) > 0) {
-        std::lock_guard lock(mutex_);
-        sent_.push_back(t);
-      }
+      if (publisher_.publish(t) > 0) sent_.push_back(t);
       arm();
     });
   }
@@ -119,19 +138,40 @@ class LivePublisher {
   daemon::TrackPublisher publisher_;
   boost::asio::steady_timer timer_;
   std::thread thread_;
-  std::mutex mutex_;
+  // Only touched on the io thread.
+  bool stopped_ = false;
   std::vector<TrackMessage> sent_;
   std::uint64_t next_ = 1;
 };
 
 LivePublisher::~LivePublisher() {
-  on_io([this] {
-    timer_.cancel();
-    publisher_.stop();
-    return 0;
-  });
+  on_io([this] { return stop(); });
   guard_.reset();
   thread_.join();
+}
+
+// The fixture's stop in the order that hung CliWatch tests until the ctest timeout on a loaded
+// machine: the next tick due, its completion taken from the timer queue together with the stop
+// and queued behind it. Within one io_context handler the tick is made due (it is not a guess at
+// a duration: the wait ends at the timer's own expiry); the stop posted from there runs after the
+// reactor's next pass, which queues the tick after it. Rarely the reactor misses the expiry by
+// microseconds (cancel() then takes the wait back): that attempt proves nothing and is repeated.
+TEST(CliWatch, LivePublisherStopsWithItsNextTickAlreadyQueued) {
+  bool queued_tick_seen = false;
+  for (int attempt = 0; attempt < 20 && !queued_tick_seen; ++attempt) {
+    LivePublisher live;
+    std::promise<std::size_t> stopped;
+    live.on_io([&] {
+      std::this_thread::sleep_until(live.next_tick());
+      live.post([&] { stopped.set_value(live.stop()); });
+      return 0;
+    });
+    queued_tick_seen = stopped.get_future().get() == 0;
+    // Posted after the stop ran, so after the tick queued behind it: nothing may wait any more.
+    // (Cancelling here also lets a broken fixture's destructor join instead of hanging.)
+    EXPECT_EQ(live.on_io([&] { return live.stop(); }), 0u) << "the tick re-armed after the stop";
+  }
+  EXPECT_TRUE(queued_tick_seen) << "never saw a tick queued behind the stop: the test checked nothing";
 }
 
 // Every stdout line is a TRACK, in order, equal to what was published, none missing but the few
