@@ -9,7 +9,8 @@ add_executable(fieldtrack
   cli/status_command.cpp
   cli/calib_command.cpp
   cli/calibrate_command.cpp
-  cli/watch_command.cpp)
+  cli/watch_command.cpp
+  cli/stop_signals.cpp)
 target_link_libraries(fieldtrack PRIVATE fieldtrack::protocol fieldtrack::calib fieldtrack::program_options fmt::fmt)
 fieldtrack_target_defaults(fieldtrack)
 # The CLI's views without I/O (watch rows, the calibration map), linked by the CLI and its tests.

@@ -298,6 +298,7 @@ TEST_F(FieldtrackdTest, StatusNamesAMissingDeviceAndShowsTheDeviceClock) {
   EXPECT_EQ(device["last_error"], "open " + missing.string() + ": No such file or directory");
   const Json& idle = device["clock"];
   EXPECT_TRUE(idle["uncertainty_ms"].is_null()) << "no device clock seen yet";
+  EXPECT_TRUE(device["angles_deg"].is_null()) << "no sample to point with yet";
   EXPECT_EQ(idle["delayed_samples"], 0);
   EXPECT_EQ(idle["tracker_resets"], 0);
   EXPECT_TRUE(idle["drift_ppm"].is_number());
@@ -316,6 +317,8 @@ TEST_F(FieldtrackdTest, StatusNamesAMissingDeviceAndShowsTheDeviceClock) {
   EXPECT_GE(clock["uncertainty_ms"].get<double>(), 0.0);
   EXPECT_TRUE(clock["delayed_samples"].is_number_unsigned());
   EXPECT_EQ(device["counters"]["bad_device_times"], 0);
+  EXPECT_TRUE(device["angles_deg"]["azimuth"].is_number()) << device.dump();
+  EXPECT_TRUE(device["angles_deg"]["elevation"].is_number()) << device.dump();
   stop_daemon();
 }
 

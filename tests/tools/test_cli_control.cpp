@@ -7,9 +7,13 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <regex>
+#include <sstream>
 #include <thread>
 
 #include "cli_fixtures.hpp"
@@ -29,10 +33,13 @@ std::string write_file(const std::string& dir, const std::string& name, const st
 json status_result() {
   return json::parse(R"({"version": "0.1.0", "uptime_s": 812.4, "pid": 4242,
     "device": {"path": "/dev/turntable", "protocol": "stream", "state": "connected", "connected": true,
-               "sample_rate_hz": 999.8, "last_sample_age_ms": 0.7, "last_error": "",
+               "sample_rate_hz": 999.8, "last_sample_age_ms": 0.7,
+               "angles_deg": {"azimuth": -98.0335, "elevation": -3.3847}, "last_error": "",
                "counters": {"frames_ok": 812000, "checksum_errors": 3, "framing_errors": 0, "bytes_skipped": 0,
                             "reconnects": 0, "samples": 812000, "frames_lost": 0, "timeouts": 0,
-                            "device_errors": 0, "open_failures": 0}},
+                            "device_errors": 0, "open_failures": 0},
+               "clock": {"uncertainty_ms": 0.004, "drift_ppm": -12.3, "delayed_samples": 41, "tracker_resets": 0,
+                         "realtime_steps": 1, "last_realtime_step": "2026-12-13T11:02:00.5Z"}},
     "calibration": null, "calibration_problem": "no calibration committed yet",
     "session": {"state": "collecting", "sightings": 2, "sight": null},
     "pose": {"address": "127.0.0.1", "port": 47800, "datagrams": 12000, "accepted": 11998, "rate_hz": 1000.1,
@@ -112,12 +119,93 @@ TEST_F(CliControl, StatusJsonIsTheResultAndTextSummarises) {
   ASSERT_EQ(text.exit_status, 0) << text.err;
   EXPECT_EQ(text.err, "");
   for (const char* expected :
-       {"/dev/turntable (stream): connected, 999.8 Hz, last sample 0.7 ms ago", "checksum 3",
+       {"pointing      azimuth -98.0335°, elevation -3.3847°\n",
+        "/dev/turntable (stream): connected, 999.8 Hz, last sample 0.7 ms ago", "checksum 3",
+        "clock         ±0.004 ms, drift -12.3 ppm; 41 delayed samples, 0 device clock resets, 1 wall-clock "
+        "steps "
+        "(last 2026-12-13T11:02:00.5Z)\n",
         "calibration   none: no calibration committed yet", "session       collecting, 2 sightings",
         "11998 of 12000 accepted, 2 dropped (not_json 1, oversize 1)", "(uncalibrated 11998)",
         "subscribers   1: 127.0.0.1:47900 (lease 22 s)", "40 requests, 2 error replies", "up 13 min 32 s"}) {
     EXPECT_NE(text.out.find(expected), std::string::npos) << expected << "\n" << text.out;
   }
+}
+
+TEST_F(CliControl, StatusSaysWhenThereIsNoSampleToPointWith) {
+  json result = status_result();
+  result["device"]["angles_deg"] = nullptr;
+  result["device"]["connected"] = false;
+  result["device"]["state"] = "connecting";
+  result["device"]["clock"]["uncertainty_ms"] = nullptr;
+  fake_.answer("status", result);
+  fake_.start();
+  const auto text = run_cli(fake_, {"status"});
+  ASSERT_EQ(text.exit_status, 0) << text.err;
+  EXPECT_NE(text.out.find("pointing      no sample yet\n"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("clock         uncertainty unknown, drift -12.3 ppm;"), std::string::npos)
+      << text.out;
+
+  // A device that went away: the angles are the newest sample's, and the line says so.
+  result["device"]["angles_deg"] = {{"azimuth", 12.5}, {"elevation", -0.25}};
+  result["device"]["state"] = "disconnected";
+  fake_.answer("status", result);
+  const auto away = run_cli(fake_, {"status"});
+  ASSERT_EQ(away.exit_status, 0) << away.err;
+  EXPECT_NE(away.out.find("pointing      azimuth 12.5000°, elevation -0.2500° (the newest sample; device "
+                          "disconnected)\n"),
+            std::string::npos)
+      << away.out;
+}
+
+// Off a terminal (a pipe here) --follow appends one plain line a second; --seconds 0.5 stops it
+// after the first, whatever the machine's speed.
+TEST_F(CliControl, StatusFollowPrintsOnePlainLineASecondOffATerminal) {
+  fake_.answer("status", status_result());
+  fake_.start();
+  const auto r = run_cli(fake_, {"status", "--follow", "--seconds", "0.5"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  static const std::regex kLine(
+      R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z  azimuth -98\.0335°, elevation -3\.3847°; device connected, )"
+      R"(999\.8 Hz, last sample 0\.7 ms ago; clock ±0\.004 ms, drift -12\.3 ppm\n)");
+  EXPECT_TRUE(std::regex_match(r.out, kLine)) << r.out;
+  EXPECT_EQ(fake_.commands(), std::vector<std::string>{"status"});
+  EXPECT_EQ(r.out.find('\x1b'), std::string::npos) << "no cursor control off a terminal";
+
+  const auto as_json = run_cli(fake_, {"status", "--follow", "--json", "--seconds", "0.5"});
+  ASSERT_EQ(as_json.exit_status, 0) << as_json.err;
+  ASSERT_EQ(std::count(as_json.out.begin(), as_json.out.end(), '\n'), 1) << as_json.out;
+  EXPECT_EQ(json::parse(as_json.out), status_result());
+}
+
+TEST_F(CliControl, StatusFollowStopsCleanlyOnSigtermAndSigint) {
+  fake_.answer("status", status_result());
+  fake_.start();
+  for (const int signal_number : {SIGTERM, SIGINT}) {
+    // Sent once the first line is out: without --seconds only the signal ends it.
+    std::vector<std::string> argv = {kCli, "status", "--follow", "--socket", fake_.socket_path()};
+    const auto r = run_process(argv, "", signal_number);
+    EXPECT_EQ(r.exit_status, 0) << signal_number << ": " << r.err;
+    EXPECT_EQ(r.err, "");
+    ASSERT_FALSE(r.out.empty());
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);)
+      EXPECT_NE(line.find("Z  azimuth -98.0335°, elevation -3.3847°; device connected"), std::string::npos)
+          << line;
+  }
+}
+
+TEST_F(CliControl, StatusSecondsNeedsFollowAndANumber) {
+  const auto alone = run_process({kCli, "status", "--seconds", "2", "--socket", fake_.socket_path()});
+  EXPECT_EQ(alone.exit_status, 2);
+  EXPECT_TRUE(is_one_error_line(alone.err)) << alone.err;
+  EXPECT_NE(alone.err.find("--follow"), std::string::npos) << alone.err;
+  const auto bad =
+      run_process({kCli, "status", "--follow", "--seconds", "soon", "--socket", fake_.socket_path()});
+  EXPECT_EQ(bad.exit_status, 2);
+  EXPECT_TRUE(is_one_error_line(bad.err)) << bad.err;
+  EXPECT_NE(bad.err.find("--seconds"), std::string::npos) << bad.err;
+  EXPECT_TRUE(fake_.calls().empty());
 }
 
 TEST_F(CliControl, CalibStartSendsExactlyTheFilesPoints) {

@@ -84,6 +84,38 @@ std::string sigma_line(const Json& sigma) {
          fixed(at(sigma, "z"), 3) + " m, heading " + fixed(at(sigma, "heading_deg"), 4) + "°";
 }
 
+// "azimuth -98.0335°, elevation -3.3847°" of §9.1's device.angles_deg, or why there is none.
+std::string pointing(const Json& device) {
+  const auto& angles = at(device, "angles_deg");
+  if (!angles.is_object()) return "no sample yet";
+  return "azimuth " + fixed(at(angles, "azimuth"), 4) + "°, elevation " + fixed(at(angles, "elevation"), 4) +
+         "°";
+}
+
+// "±0.004 ms, drift -12.3 ppm" of device.clock; polled protocols have no device clock.
+std::string clock_figures(const Json& clock) {
+  const auto& uncertainty = at(clock, "uncertainty_ms");
+  return (uncertainty.is_number() ? "±" + fixed(uncertainty, 3) + " ms"
+                                  : std::string("uncertainty unknown")) +
+         ", drift " + fixed(at(clock, "drift_ppm"), 1) + " ppm";
+}
+
+void status_pointing(std::ostringstream& out, const Json& device) {
+  out << "pointing      " << pointing(device);
+  if (at(device, "angles_deg").is_object() && !flag(at(device, "connected")))
+    out << " (the newest sample; device " << text(at(device, "state")) << ")";
+  out << '\n';
+}
+
+void status_clock(std::ostringstream& out, const Json& clock) {
+  out << "clock         " << clock_figures(clock) << "; " << count(at(clock, "delayed_samples"))
+      << " delayed samples, " << count(at(clock, "tracker_resets")) << " device clock resets, "
+      << count(at(clock, "realtime_steps")) << " wall-clock steps";
+  const std::string step = text(at(clock, "last_realtime_step"), "");
+  if (!step.empty()) out << " (last " << step << ")";
+  out << '\n';
+}
+
 void status_device(std::ostringstream& out, const Json& device) {
   out << "device        " << text(at(device, "path")) << " (" << text(at(device, "protocol"))
       << "): " << text(at(device, "state"));
@@ -100,6 +132,7 @@ void status_device(std::ostringstream& out, const Json& device) {
       << count(at(c, "reconnects")) << '\n';
   const std::string error = text(at(device, "last_error"), "");
   if (!error.empty()) out << "              last error: " << error << '\n';
+  status_clock(out, at(device, "clock"));
 }
 
 void status_calibration(std::ostringstream& out, const Json& status) {
@@ -170,6 +203,7 @@ std::string format_status(const Json& status) {
   std::ostringstream out;
   out << "fieldtrackd   " << text(at(status, "version")) << ", pid " << text(at(status, "pid")) << ", up "
       << duration(at(status, "uptime_s")) << '\n';
+  status_pointing(out, at(status, "device"));
   status_device(out, at(status, "device"));
   status_calibration(out, status);
   status_session(out, at(status, "session"));
@@ -187,6 +221,17 @@ std::string format_status(const Json& status) {
   const std::string problem = text(at(store, "last_problem"), "");
   if (!problem.empty()) out << "              last problem: " << problem << '\n';
   return out.str();
+}
+
+std::string format_status_line(const Json& status) {
+  const auto& device = at(status, "device");
+  std::string line = pointing(device) + "; device " + text(at(device, "state"));
+  if (flag(at(device, "connected"))) {
+    const auto& age = at(device, "last_sample_age_ms");
+    line += ", " + fixed(at(device, "sample_rate_hz"), 1) + " Hz, " +
+            (age.is_number() ? "last sample " + fixed(age, 1) + " ms ago" : std::string("no sample yet"));
+  }
+  return line + "; clock " + clock_figures(at(device, "clock"));
 }
 
 std::string format_accuracy(const Json& advice) {

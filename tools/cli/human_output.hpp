@@ -18,6 +18,9 @@ inline constexpr double kRelativeDistanceRequirement = 0.008;
 
 /// \brief `status` result (§9.1) as a compact summary, one topic per line.
 std::string format_status(const Json& status);
+/// \brief The live part of a `status` result on one line, for `status --follow` off a terminal:
+/// where the turntable points, the link, sample rate and age, the clock-tracking figures.
+std::string format_status_line(const Json& status);
 /// \brief The advice's predicted accuracy against the requirement (two lines, or one saying why
 /// there is no prediction yet).
 std::string format_accuracy(const Json& advice);

@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -25,6 +24,7 @@
 
 #include "commands.hpp"
 #include "fieldtrack/protocol/messages.hpp"
+#include "stop_signals.hpp"
 #include "verb_support.hpp"
 #include "watch_view.hpp"
 
@@ -102,52 +102,6 @@ class UdpLink {
 
  private:
   int fd_ = -1;
-};
-
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-void on_stop_signal(int signal_number) {
-  g_stop_signal = signal_number;
-}
-
-// SIGINT/SIGTERM request a stop; blocked except while waiting in ppoll. SIGPIPE is ignored so
-// a closed standard output ends the watch cleanly (and cancels the subscription).
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal = 0;
-    sigset_t stops;
-    sigemptyset(&stops);
-    sigaddset(&stops, SIGINT);
-    sigaddset(&stops, SIGTERM);
-    sigprocmask(SIG_BLOCK, &stops, &old_mask_);
-    wait_mask_ = old_mask_;
-    sigdelset(&wait_mask_, SIGINT);
-    sigdelset(&wait_mask_, SIGTERM);
-    struct sigaction action {};
-    action.sa_handler = on_stop_signal;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
-    action.sa_handler = SIG_IGN;
-    sigaction(SIGPIPE, &action, &old_pipe_);
-  }
-  // The flag-setting handlers stay: a second stop signal (Ctrl-C twice, or timeout(1) signalling
-  // both the process and its group) that comes while the watch is finishing or exiting must not
-  // turn a clean exit into death by signal. The watch is the last thing the process does.
-  ~StopSignals() {
-    sigprocmask(SIG_SETMASK, &old_mask_, nullptr);
-    sigaction(SIGPIPE, &old_pipe_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
-  const sigset_t* wait_mask() const { return &wait_mask_; }
-
- private:
-  sigset_t old_mask_{};
-  sigset_t wait_mask_{};
-  struct sigaction old_pipe_ {};
 };
 
 // Standard output through write(2), so a reader that went away is noticed, not fatal.
@@ -435,7 +389,7 @@ int Watcher::run() {
   const Clock::time_point end =
       options_.seconds ? start_ + seconds(*options_.seconds) : Clock::time_point::max();
   const Clock::time_point answer_deadline = start_ + seconds(options_.timeout_s);
-  while (g_stop_signal == 0 && !out_.closed()) {
+  while (StopSignals::received() == 0 && !out_.closed()) {
     auto now = Clock::now();
     if (auto status = check_answer_deadline(now)) {
       if (cookie_) send_watch(false, now);

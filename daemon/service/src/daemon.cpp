@@ -79,6 +79,14 @@ Json clock_json(const drivers::ClockStatus& c) {
       {"last_realtime_step", c.last_realtime_step ? Json(format_utc(*c.last_realtime_step)) : Json(nullptr)}};
 }
 
+// Where the turntable points, in degrees wrapped into (-180, 180] with docs/geometry.md's signs
+// (the driver has applied the per-axis sign and zero offset); null before the first sample.
+Json angles_json(const std::optional<transforms::AzEl>& angles) {
+  if (!angles) return nullptr;
+  return {{"azimuth", transforms::rad_to_deg(transforms::wrap_pi(angles->azimuth_rad))},
+          {"elevation", transforms::rad_to_deg(transforms::wrap_pi(angles->elevation_rad))}};
+}
+
 Json drops_json(const std::array<std::uint64_t, kDropReasonCount>& dropped) {
   Json out = Json::object();
   for (std::size_t i = 0; i < kDropReasonCount; ++i)
@@ -184,6 +192,7 @@ void Daemon::on_sample(const drivers::Sample& sample) {
     live_.time_scale_changed();
   }
   const transforms::TimedAngles timed{sample.host_time, sample.angles};
+  newest_angles_ = sample.angles;
   live_.set_time_uncertainty(sample.time_uncertainty);
   const drivers::Capabilities caps = driver_.capabilities();  // FLIR learns its count after connecting
   live_.set_encoder_quantum(std::max(caps.azimuth_resolution_rad, caps.elevation_resolution_rad));
@@ -298,6 +307,7 @@ Json Daemon::status() {
        device.last_sample_age
            ? Json(std::chrono::duration<double, std::milli>(*device.last_sample_age).count())
            : Json(nullptr)},
+      {"angles_deg", angles_json(newest_angles_)},
       {"last_error", device.last_error},
       {"counters", counters_json(device.counters)},
       {"clock", clock_json(device.clock)},

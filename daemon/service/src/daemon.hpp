@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,7 +108,8 @@ class Daemon {
   PoseWait pose_wait_;                    ///< live.max_wait_ms: POSEs waiting for their sample
   boost::asio::steady_timer wait_timer_;  ///< when the oldest wait runs out
   std::optional<std::chrono::steady_clock::time_point> wait_armed_;
-  std::uint64_t realtime_steps_seen_ = 0;  ///< host_clock().steps() as of the last sample
+  std::uint64_t realtime_steps_seen_ = 0;          ///< host_clock().steps() as of the last sample
+  std::optional<transforms::AzEl> newest_angles_;  ///< the newest sample's, for status
   RateMeter pose_rate_;
   RateMeter track_rate_;
   std::uint64_t drops_seen_ = 0;
