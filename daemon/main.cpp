@@ -76,8 +76,7 @@ int main(int argc, char** argv) {
     config = load_config(config_file);
   } catch (const ConfigError& e) {
     // The reason begins "config: FILE: key" and may quote the file's text: escaped like a log line.
-    std::cerr << "fieldtrackd: " << escape_log_text(e.what()) << '\n';
-    return kExitConfig;
+    return fieldtrack::program_options::report_error("fieldtrackd", kExitConfig, escape_log_text(e.what()));
   }
   if (options.check_only) {
     std::cout << "fieldtrackd: config " << config_file << " is valid\n";

@@ -59,7 +59,7 @@ TEST_F(FieldtrackdTest, BadConfigAtStartExitsWithExConfigNamingTheKey) {
       testing::run_process({FIELDTRACK_BINARY_DIR "/bin/fieldtrackd", "--config", file.string()});
   EXPECT_EQ(result.exit_status, 78);
   EXPECT_EQ(result.err,
-            "fieldtrackd: config: " + file.string() + ": pose.port: expected 0..65535, got 70000\n");
+            "fieldtrackd: error: config: " + file.string() + ": pose.port: expected 0..65535, got 70000\n");
   const auto check = testing::run_process(
       {FIELDTRACK_BINARY_DIR "/bin/fieldtrackd", "--check-config", "--config", file.string()});
   EXPECT_EQ(check.exit_status, 78);
@@ -74,7 +74,8 @@ TEST_F(FieldtrackdTest, CommandLineTakesEitherSpellingRefusesMistakesWithStatusT
   for (const auto& args : {spelt.joined, spelt.apart}) {
     const auto r = testing::run_process(args);
     EXPECT_EQ(r.exit_status, 78) << r.err;
-    EXPECT_EQ(r.err, "fieldtrackd: config: " + file.string() + ": pose.port: expected 0..65535, got 70000\n");
+    EXPECT_EQ(r.err,
+              "fieldtrackd: error: config: " + file.string() + ": pose.port: expected 0..65535, got 70000\n");
   }
   testing::expect_usage_error(testing::run_process({daemon, "--config"}), "fieldtrackd",
                               "--config needs a value (see --help)");

@@ -39,7 +39,7 @@ json status_result() {
                             "reconnects": 0, "samples": 812000, "frames_lost": 0, "timeouts": 0,
                             "device_errors": 0, "open_failures": 0},
                "clock": {"uncertainty_ms": 0.004, "drift_ppm": -12.3, "delayed_samples": 41, "tracker_resets": 0,
-                         "realtime_steps": 1, "last_realtime_step": "2026-12-13T11:02:00.5Z"}},
+                         "realtime_steps": 1, "last_realtime_step": "2026-12-13T11:02:00.512345678Z"}},
     "calibration": null, "calibration_problem": "no calibration committed yet",
     "session": {"state": "collecting", "sightings": 2, "sight": null},
     "pose": {"address": "127.0.0.1", "port": 47800, "datagrams": 12000, "accepted": 11998, "rate_hz": 1000.1,
@@ -123,7 +123,7 @@ TEST_F(CliControl, StatusJsonIsTheResultAndTextSummarises) {
         "/dev/turntable (stream): connected, 999.8 Hz, last sample 0.7 ms ago", "checksum 3",
         "clock         ±0.004 ms, drift -12.3 ppm; 41 delayed samples, 0 device clock resets, 1 wall-clock "
         "steps "
-        "(last 2026-12-13T11:02:00.5Z)\n",
+        "(last 2026-12-13T11:02:00.512Z)\n",
         "calibration   none: no calibration committed yet", "session       collecting, 2 sightings",
         "11998 of 12000 accepted, 2 dropped (not_json 1, oversize 1)", "(uncalibrated 11998)",
         "subscribers   1: 127.0.0.1:47900 (lease 22 s)", "40 requests, 2 error replies", "up 13 min 32 s"}) {
@@ -405,7 +405,7 @@ TEST_F(CliControl, ShowPrintsLiveSessionHistoryAndRefusesAMapWhenUncalibrated) {
         {"id", "cal-1"},
         {"valid", true},
         {"reason", ""},
-        {"created", "2026-12-13T11:45:02.1Z"},
+        {"created", "2026-12-13T11:45:02.100234567Z"},  // as fieldtrackd stores it, to the ns
         {"heading_deg", -35.0},
         {"rms_arcsec", 12.5},
         {"live", true},
@@ -423,7 +423,9 @@ TEST_F(CliControl, ShowPrintsLiveSessionHistoryAndRefusesAMapWhenUncalibrated) {
   ASSERT_EQ(t.exit_status, 0) << t.err;
   for (const char* expected :
        {"live          cal-1, created 2026-12-13T11:45:02.1Z (2 h 0 min ago), note: morning",
-        "heading           -35.0000°", "*      2  cal-1", "INVALID: checksum mismatch"}) {
+        "heading           -35.0000°", "*      2  cal-1", "INVALID: checksum mismatch",
+        // A person reads the time to the millisecond.
+        " 2026-12-13T11:45:02.100Z  heading -35.0000°"}) {
     EXPECT_NE(t.out.find(expected), std::string::npos) << expected << "\n" << t.out;
   }
   const std::string svg = fake_.directory() + "/map.svg";

@@ -37,6 +37,21 @@ std::string text(const Json& value, const char* fallback = "?") {
   return fallback;
 }
 
+// A UTC time stamp of the daemon (`2026-12-13T11:45:02.123456789Z`, nanoseconds as stored) to the
+// millisecond: `2026-12-13T11:45:02.123Z`. Cut, not rounded, so the second never changes. Text of
+// another shape is shown as it is.
+std::string timestamp(const Json& value, const char* fallback = "?") {
+  if (!value.is_string()) return fallback;
+  std::string stamp = value.get<std::string>();
+  const auto dot = stamp.rfind('.');
+  if (dot == std::string::npos || stamp.back() != 'Z') return stamp;
+  const std::size_t digits = stamp.size() - 1 - (dot + 1);
+  const bool all_digits = std::all_of(stamp.begin() + static_cast<std::ptrdiff_t>(dot) + 1, stamp.end() - 1,
+                                      [](char c) { return c >= '0' && c <= '9'; });
+  if (!all_digits || digits <= 3) return stamp;
+  return stamp.substr(0, dot + 4) + "Z";
+}
+
 long long count(const Json& value) {
   return value.is_number() ? static_cast<long long>(value.get<double>()) : 0;
 }
@@ -111,7 +126,7 @@ void status_clock(std::ostringstream& out, const Json& clock) {
   out << "clock         " << clock_figures(clock) << "; " << count(at(clock, "delayed_samples"))
       << " delayed samples, " << count(at(clock, "tracker_resets")) << " device clock resets, "
       << count(at(clock, "realtime_steps")) << " wall-clock steps";
-  const std::string step = text(at(clock, "last_realtime_step"), "");
+  const std::string step = timestamp(at(clock, "last_realtime_step"), "");
   if (!step.empty()) out << " (last " << step << ")";
   out << '\n';
 }
@@ -142,7 +157,7 @@ void status_calibration(std::ostringstream& out, const Json& status) {
     out << "calibration   none" << (why.empty() ? "" : ": " + why) << '\n';
     return;
   }
-  out << "calibration   " << text(at(cal, "id")) << ", committed " << text(at(cal, "created")) << " ("
+  out << "calibration   " << text(at(cal, "id")) << ", committed " << timestamp(at(cal, "created")) << " ("
       << duration(at(cal, "age_s")) << " ago)\n"
       << "              station " << station_line(at(cal, "station")) << ", heading "
       << fixed(at(cal, "heading_deg"), 4) << "°\n"
@@ -350,7 +365,7 @@ std::string format_check(const Json& check) {
 
 std::string format_committed(const Json& committed) {
   std::ostringstream out;
-  out << "live now      " << text(at(committed, "id")) << " (created " << text(at(committed, "created"))
+  out << "live now      " << text(at(committed, "id")) << " (created " << timestamp(at(committed, "created"))
       << ")";
   const std::string of = text(at(committed, "rollback_of"), "");
   if (!of.empty()) out << ", a copy of " << of;
@@ -366,7 +381,7 @@ std::string format_show(const Json& show) {
   const auto& live = at(show, "live");
   if (live.is_object()) {
     const auto& solution = at(live, "solution");
-    out << "live          " << text(at(live, "id")) << ", created " << text(at(live, "created")) << " ("
+    out << "live          " << text(at(live, "id")) << ", created " << timestamp(at(live, "created")) << " ("
         << duration(at(live, "age_s")) << " ago)";
     const std::string note = text(at(live, "note"), "");
     if (!note.empty()) out << ", note: " << note;
@@ -387,7 +402,7 @@ std::string format_show(const Json& show) {
   if (history.is_array()) {
     for (const auto& h : history) {
       out << fmt::format("  {} {:>6}  {:<32} {}", flag(at(h, "live")) ? "*" : " ", text(at(h, "seq")).c_str(),
-                         text(at(h, "id")).c_str(), text(at(h, "created")).c_str());
+                         text(at(h, "id")).c_str(), timestamp(at(h, "created")).c_str());
       if (at(h, "valid").is_boolean() && !flag(at(h, "valid"))) {
         out << "  INVALID: " << text(at(h, "reason"), "");
       } else {
