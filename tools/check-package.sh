@@ -89,7 +89,8 @@ check_installed() {
   step "dpkg -i $(basename "$deb")"
   dpkg -i "$deb" </dev/null || fail "dpkg -i $deb"
   for f in /usr/bin/fieldtrackd /usr/bin/fieldtrack /usr/bin/fieldtrack-sim "$unit_installed" /usr/lib/sysusers.d/fieldtrack.conf "$conffile" \
-    /usr/share/doc/fieldtrack/README.md /usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules; do
+    /usr/share/doc/fieldtrack/README.md /usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules \
+    /usr/share/doc/fieldtrack/examples/marks.json; do
     need_file "$f" "dpkg -i"
   done
   getent passwd fieldtrack >/dev/null || fail "dpkg -i: no user fieldtrack (postinst's systemd-sysusers)"
@@ -337,7 +338,7 @@ check_build() {
     || { cat "$tmp/install.log" >&2; fail "cmake --install"; }
   for f in usr/bin/fieldtrack usr/bin/fieldtrack-sim usr/lib/systemd/system/$unit usr/lib/sysusers.d/fieldtrack.conf \
     etc/fieldtrack/fieldtrackd.json usr/share/doc/fieldtrack/README.md usr/share/doc/fieldtrack/config.md \
-    usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules; do
+    usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules usr/share/doc/fieldtrack/examples/marks.json; do
     need_file "$dest/$f" "cmake --install"
   done
   if [ -x "$build/bin/fieldtrackd" ]; then need_file "$dest/usr/bin/fieldtrackd" "cmake --install"; fi

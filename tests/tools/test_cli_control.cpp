@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iterator>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -230,6 +231,54 @@ TEST_F(CliControl, CalibStartSendsExactlyTheFilesPoints) {
   EXPECT_EQ(json::parse(bare.out), start_result);
   const json expected = {{"points", control_points()}};
   EXPECT_EQ(fake_.args_of("calib.start"), (std::vector<json>{expected, expected}));
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The word after \p prefix on the first line of \p text that holds it ("" when none).
+std::string word_after(const std::string& text, const std::string& prefix) {
+  const auto at = text.find(prefix);
+  if (at == std::string::npos) return "";
+  const auto begin = at + prefix.size();
+  return text.substr(begin, text.find_first_of(" \n", begin) - begin);
+}
+
+// The README's quick start calibrates with docs/examples/marks.json, which it shows and which is
+// operator.md §4's example, and its `calib check` names the spare mark of that file. The CLI sends
+// the file's points.
+TEST_F(CliControl, ReadmeQuickStartMarksFileIsTheOperatorsExampleAndItsCheckNamesOneOfItsMarks) {
+  const std::string readme = read_text(FIELDTRACK_SOURCE_DIR "/README.md");
+  const std::string file = word_after(readme, "fieldtrack calibrate --points ");
+  ASSERT_EQ(file, "marks.json");
+  EXPECT_NE(readme.find("cp /usr/share/doc/fieldtrack/examples/" + file + " ."), std::string::npos)
+      << "the quick start copies the installed example";
+  const json marks = json::parse(read_text(FIELDTRACK_SOURCE_DIR "/docs/examples/" + file));
+  std::set<std::string> ids;
+  for (const auto& m : marks["control_points"]) ids.insert(m["id"].get<std::string>());
+  EXPECT_EQ(ids.size(), 7u);
+  const std::string spare = word_after(readme, "fieldtrack calib check ");
+  EXPECT_TRUE(ids.contains(spare)) << "README checks " << spare;
+
+  const std::string operator_md = read_text(FIELDTRACK_SOURCE_DIR "/docs/operator.md");
+  const auto section = operator_md.find("## 4. The points file");
+  ASSERT_NE(section, std::string::npos);
+  const auto block = operator_md.find("```json\n", section) + 8;
+  const json documented = json::parse(operator_md.substr(block, operator_md.find("```", block) - block));
+  EXPECT_EQ(documented, marks);
+  const auto shown = readme.find("```json\n", readme.find("## Quick start")) + 8;
+  EXPECT_EQ(json::parse(readme.substr(shown, readme.find("```", shown) - shown)), marks)
+      << "the README shows the file it uses";
+
+  fake_.answer("calib.start",
+               {{"points", 7}, {"advice", advice("CL250", false, false, true, "sight a first point")}});
+  fake_.start();
+  const auto r =
+      run_cli(fake_, {"calib", "start", "--points", FIELDTRACK_SOURCE_DIR "/docs/examples/" + file});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(fake_.args_of("calib.start"), (std::vector<json>{{{"points", marks["control_points"]}}}));
 }
 
 TEST_F(CliControl, CalibStartRefusesBadFilesWithoutAsking) {
