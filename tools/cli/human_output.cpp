@@ -37,6 +37,21 @@ std::string text(const Json& value, const char* fallback = "?") {
   return fallback;
 }
 
+// A UTC time stamp of the daemon (`2026-12-13T11:45:02.123456789Z`, nanoseconds as stored) to the
+// millisecond: `2026-12-13T11:45:02.123Z`. Cut, not rounded, so the second never changes. Text of
+// another shape is shown as it is.
+std::string timestamp(const Json& value, const char* fallback = "?") {
+  if (!value.is_string()) return fallback;
+  std::string stamp = value.get<std::string>();
+  const auto dot = stamp.rfind('.');
+  if (dot == std::string::npos || stamp.back() != 'Z') return stamp;
+  const std::size_t digits = stamp.size() - 1 - (dot + 1);
+  const bool all_digits = std::all_of(stamp.begin() + static_cast<std::ptrdiff_t>(dot) + 1, stamp.end() - 1,
+                                      [](char c) { return c >= '0' && c <= '9'; });
+  if (!all_digits || digits <= 3) return stamp;
+  return stamp.substr(0, dot + 4) + "Z";
+}
+
 long long count(const Json& value) {
   return value.is_number() ? static_cast<long long>(value.get<double>()) : 0;
 }
@@ -84,6 +99,38 @@ std::string sigma_line(const Json& sigma) {
          fixed(at(sigma, "z"), 3) + " m, heading " + fixed(at(sigma, "heading_deg"), 4) + "°";
 }
 
+// "azimuth -98.0335°, elevation -3.3847°" of §9.1's device.angles_deg, or why there is none.
+std::string pointing(const Json& device) {
+  const auto& angles = at(device, "angles_deg");
+  if (!angles.is_object()) return "no sample yet";
+  return "azimuth " + fixed(at(angles, "azimuth"), 4) + "°, elevation " + fixed(at(angles, "elevation"), 4) +
+         "°";
+}
+
+// "±0.004 ms, drift -12.3 ppm" of device.clock; polled protocols have no device clock.
+std::string clock_figures(const Json& clock) {
+  const auto& uncertainty = at(clock, "uncertainty_ms");
+  return (uncertainty.is_number() ? "±" + fixed(uncertainty, 3) + " ms"
+                                  : std::string("uncertainty unknown")) +
+         ", drift " + fixed(at(clock, "drift_ppm"), 1) + " ppm";
+}
+
+void status_pointing(std::ostringstream& out, const Json& device) {
+  out << "pointing      " << pointing(device);
+  if (at(device, "angles_deg").is_object() && !flag(at(device, "connected")))
+    out << " (the newest sample; device " << text(at(device, "state")) << ")";
+  out << '\n';
+}
+
+void status_clock(std::ostringstream& out, const Json& clock) {
+  out << "clock         " << clock_figures(clock) << "; " << count(at(clock, "delayed_samples"))
+      << " delayed samples, " << count(at(clock, "tracker_resets")) << " device clock resets, "
+      << count(at(clock, "realtime_steps")) << " wall-clock steps";
+  const std::string step = timestamp(at(clock, "last_realtime_step"), "");
+  if (!step.empty()) out << " (last " << step << ")";
+  out << '\n';
+}
+
 void status_device(std::ostringstream& out, const Json& device) {
   out << "device        " << text(at(device, "path")) << " (" << text(at(device, "protocol"))
       << "): " << text(at(device, "state"));
@@ -100,6 +147,7 @@ void status_device(std::ostringstream& out, const Json& device) {
       << count(at(c, "reconnects")) << '\n';
   const std::string error = text(at(device, "last_error"), "");
   if (!error.empty()) out << "              last error: " << error << '\n';
+  status_clock(out, at(device, "clock"));
 }
 
 void status_calibration(std::ostringstream& out, const Json& status) {
@@ -109,7 +157,7 @@ void status_calibration(std::ostringstream& out, const Json& status) {
     out << "calibration   none" << (why.empty() ? "" : ": " + why) << '\n';
     return;
   }
-  out << "calibration   " << text(at(cal, "id")) << ", committed " << text(at(cal, "created")) << " ("
+  out << "calibration   " << text(at(cal, "id")) << ", committed " << timestamp(at(cal, "created")) << " ("
       << duration(at(cal, "age_s")) << " ago)\n"
       << "              station " << station_line(at(cal, "station")) << ", heading "
       << fixed(at(cal, "heading_deg"), 4) << "°\n"
@@ -170,6 +218,7 @@ std::string format_status(const Json& status) {
   std::ostringstream out;
   out << "fieldtrackd   " << text(at(status, "version")) << ", pid " << text(at(status, "pid")) << ", up "
       << duration(at(status, "uptime_s")) << '\n';
+  status_pointing(out, at(status, "device"));
   status_device(out, at(status, "device"));
   status_calibration(out, status);
   status_session(out, at(status, "session"));
@@ -187,6 +236,17 @@ std::string format_status(const Json& status) {
   const std::string problem = text(at(store, "last_problem"), "");
   if (!problem.empty()) out << "              last problem: " << problem << '\n';
   return out.str();
+}
+
+std::string format_status_line(const Json& status) {
+  const auto& device = at(status, "device");
+  std::string line = pointing(device) + "; device " + text(at(device, "state"));
+  if (flag(at(device, "connected"))) {
+    const auto& age = at(device, "last_sample_age_ms");
+    line += ", " + fixed(at(device, "sample_rate_hz"), 1) + " Hz, " +
+            (age.is_number() ? "last sample " + fixed(age, 1) + " ms ago" : std::string("no sample yet"));
+  }
+  return line + "; clock " + clock_figures(at(device, "clock"));
 }
 
 std::string format_accuracy(const Json& advice) {
@@ -305,7 +365,7 @@ std::string format_check(const Json& check) {
 
 std::string format_committed(const Json& committed) {
   std::ostringstream out;
-  out << "live now      " << text(at(committed, "id")) << " (created " << text(at(committed, "created"))
+  out << "live now      " << text(at(committed, "id")) << " (created " << timestamp(at(committed, "created"))
       << ")";
   const std::string of = text(at(committed, "rollback_of"), "");
   if (!of.empty()) out << ", a copy of " << of;
@@ -321,7 +381,7 @@ std::string format_show(const Json& show) {
   const auto& live = at(show, "live");
   if (live.is_object()) {
     const auto& solution = at(live, "solution");
-    out << "live          " << text(at(live, "id")) << ", created " << text(at(live, "created")) << " ("
+    out << "live          " << text(at(live, "id")) << ", created " << timestamp(at(live, "created")) << " ("
         << duration(at(live, "age_s")) << " ago)";
     const std::string note = text(at(live, "note"), "");
     if (!note.empty()) out << ", note: " << note;
@@ -342,7 +402,7 @@ std::string format_show(const Json& show) {
   if (history.is_array()) {
     for (const auto& h : history) {
       out << fmt::format("  {} {:>6}  {:<32} {}", flag(at(h, "live")) ? "*" : " ", text(at(h, "seq")).c_str(),
-                         text(at(h, "id")).c_str(), text(at(h, "created")).c_str());
+                         text(at(h, "id")).c_str(), timestamp(at(h, "created")).c_str());
       if (at(h, "valid").is_boolean() && !flag(at(h, "valid"))) {
         out << "  INVALID: " << text(at(h, "reason"), "");
       } else {
