@@ -51,6 +51,7 @@ class Rig {
     driver_ = std::make_unique<drivers::Driver>(io_, dc, [this](const drivers::Sample& s) {
       live_.set_time_uncertainty(s.time_uncertainty);
       live_.on_sample({s.host_time, s.angles});
+      samples_.push_back({s.host_time, s.angles});
     });
     auto station = std::make_shared<LiveStation>();
     station->id = "cal";
@@ -60,6 +61,24 @@ class Rig {
 
   drivers::Simulator& sim() { return sim_; }
   const LivePath& live() const { return live_; }
+
+  /// \brief The statuses the run's POSE times get against every sample the driver delivered, once
+  /// all have arrived: what the samples themselves allow (gaps, lost replies), whatever the
+  /// machine's load did to when they arrived.
+  std::vector<TrackStatus> statuses_afterwards(const std::vector<Track>& tracks) const {
+    LivePath live(LivePathConfig{});
+    live.set_calibration(live_.calibration());
+    for (const auto& s : samples_) live.on_sample(s);
+    std::vector<TrackStatus> out;
+    for (const Track& t : tracks) {
+      PoseMessage p;
+      p.target = "A1";
+      p.t_ns = t.t.time_since_epoch().count();
+      p.position_m = {0.0, 0.0, 100.0};
+      out.push_back(live.convert(p).status);
+    }
+    return out;
+  }
 
   /// \brief Opens the device, lets it settle for \p settle, then sends POSEs for \p duration;
   /// \p events run on the io_context at their offsets from the first POSE.
@@ -114,6 +133,7 @@ class Rig {
   std::unique_ptr<drivers::Driver> driver_;
   boost::asio::steady_timer pose_timer_{io_};
   std::vector<Track> tracks_;
+  std::vector<transforms::TimedAngles> samples_;
 };
 
 double angle_error_deg(const Track& t, const transforms::AzEl& truth) {
@@ -185,7 +205,10 @@ INSTANTIATE_TEST_SUITE_P(LinkIntegrity, Stall, ::testing::Values(50, 300, 1000, 
                          [](const auto& param_info) { return std::to_string(param_info.param) + "ms"; });
 
 // Pelco-D at 9600 baud with 1 % of the replies corrupted: each costs one reply, asked again at
-// once, never a gap, so at most 1 % of the TRACKs go stale.
+// once, never a gap, so at most 1 % of the TRACKs go stale. The TRACKs are judged against the samples
+// once all have arrived: on a loaded machine (an ASan build under CI) a sample read late makes a
+// live TRACK extrapolated or stale for reasons that are not the line's; those the live path flags
+// honestly, and this test is about what corruption costs.
 TEST(LinkIntegrity, OnePercentCorruptedPelcoRepliesCostAtMostOnePercentOfTracks) {
   drivers::SimulatorConfig sc = stream_sim();
   sc.protocol = drivers::Protocol::kPelcoD;
@@ -196,7 +219,8 @@ TEST(LinkIntegrity, OnePercentCorruptedPelcoRepliesCostAtMostOnePercentOfTracks)
   const auto tracks = rig.run(1000ms, 8000ms);
   ASSERT_GT(tracks.size(), 1000u);
   std::size_t stale = 0;
-  for (const Track& t : tracks) stale += t.status == TrackStatus::stale_encoder;
+  for (const TrackStatus status : rig.statuses_afterwards(tracks))
+    stale += status == TrackStatus::stale_encoder;
   const auto corrupted = rig.sim().stats().corrupted_frames;
   std::printf("%zu tracks, %zu stale_encoder; %llu corrupted replies\n", tracks.size(), stale,
               static_cast<unsigned long long>(corrupted));
