@@ -14,6 +14,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <csignal>
 #include <cstdio>
 #include <future>
 #include <mutex>
@@ -250,8 +251,10 @@ TEST(CliWatch, SocketAsksTheDaemonForItsPublishAddressAndPort) {
       << none.err;
 }
 
-TEST(CliWatch, SigintAndSigtermEndTheSubscriptionCleanly) {
-  for (const char* signal_name : {"INT", "TERM"}) {
+// SIGHUP is what a closed terminal sends: it cancels the subscription as SIGTERM does, rather than
+// leaving it to the daemon until the lease runs out.
+TEST(CliWatch, SigintSigtermAndSighupEndTheSubscriptionCleanly) {
+  for (const char* signal_name : {"INT", "TERM", "HUP"}) {
     SCOPED_TRACE(signal_name);
     LivePublisher live;
     // timeout(1) delivers the signal; --preserve-status gives back the watch's own exit status.
@@ -261,6 +264,19 @@ TEST(CliWatch, SigintAndSigtermEndTheSubscriptionCleanly) {
     expect_printed_as_published(lines_of(r.out), live.sent());
     expect_one_subscription_cancelled(live);
   }
+}
+
+// Under nohup(1) SIGHUP starts ignored and stays so: the hangup does not stop the watch, so the
+// KILL that timeout(1) sends 2 s after it is what ends it, and the subscription is left to its lease.
+TEST(CliWatch, SighupIsIgnoredUnderNohup) {
+  LivePublisher live;
+  const auto r = run_process({"/usr/bin/timeout", "--preserve-status", "-k", "2", "-s", "HUP", "1",
+                              "/usr/bin/nohup", kCli, "watch", "--json", "--port", live.port()});
+  EXPECT_EQ(r.exit_status, 128 + SIGKILL) << r.err;
+  EXPECT_FALSE(lines_of(r.out).empty()) << "it was watching when the hangup came";
+  const auto stats = live.on_io([&] { return live.publisher().subscription_stats(); });
+  EXPECT_EQ(stats.subscribed, 1u);
+  EXPECT_EQ(stats.unsubscribed, 0u) << "no enable:false: the hangup did not stop it";
 }
 
 TEST(CliWatch, PlainViewWhenNotATerminal) {

@@ -1,6 +1,6 @@
 // `fieldtrack status [--json] [--follow [--seconds N]]`: the daemon's state at a glance
-// (docs/protocol.md §9.1). --follow asks again every second until SIGINT/SIGTERM or --seconds: on
-// a terminal the summary is redrawn in place, otherwise one plain line a second is appended
+// (docs/protocol.md §9.1). --follow asks again every second until SIGINT/SIGTERM/SIGHUP or
+// --seconds: on a terminal the summary is redrawn in place, otherwise one plain line a second is appended
 // (where the turntable points, the link, the clock), so that a crew setting axis signs and zero
 // offsets (docs/operator.md §5) has a readout. Signals are blocked except while waiting in ppoll.
 #include <poll.h>
@@ -127,8 +127,8 @@ void add_status(program_options::CommandLine& line, VerbRunners& runners) {
       "rate and age, error counters, clock tracking), the live calibration, the calibration session,\n"
       "POSE and TRACK rates and drops, subscribers, and the control socket's counters.\n"
       "\n"
-      "With --follow it asks again every second until Ctrl-C, SIGTERM or --seconds: on a terminal\n"
-      "the summary is redrawn in place; otherwise one line a second is appended (UTC time, the\n"
+      "With --follow it asks again every second until Ctrl-C, SIGTERM, a hangup or --seconds: on a\n"
+      "terminal the summary is redrawn in place; otherwise one line a second is appended (UTC time, the\n"
       "angles, the link, sample rate and age, the clock's uncertainty and drift). With --json too,\n"
       "one status object a line.",
       "exit status: 0 ok (or stopped), 1 no daemon or refused, 2 usage");

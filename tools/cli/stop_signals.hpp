@@ -1,6 +1,9 @@
-// How the verbs that run until stopped (watch, status --follow) stop: SIGINT and SIGTERM set a flag
-// and are blocked except while the verb waits in ppoll(), so a stop request is never missed between
-// two checks. SIGPIPE is ignored, so a closed standard output ends the verb cleanly.
+// How the verbs that run until stopped (watch, status --follow) stop: SIGINT, SIGTERM and SIGHUP set
+// a flag and are blocked except while the verb waits in ppoll(), so a stop request is never missed
+// between two checks. SIGHUP is the terminal closing: it stops the verb as SIGTERM does (watch
+// cancels its subscription instead of leaving it to the lease), unless the process was started
+// with SIGHUP ignored (nohup), which is kept. SIGPIPE is ignored, so a closed standard output ends
+// the verb cleanly.
 #pragma once
 
 #include <signal.h>
@@ -17,7 +20,7 @@ class StopSignals {
   StopSignals(const StopSignals&) = delete;
   StopSignals& operator=(const StopSignals&) = delete;
 
-  /// \brief The mask to pass to ppoll(): the caller's, with SIGINT and SIGTERM let through.
+  /// \brief The mask to pass to ppoll(): the caller's, with the stop signals let through.
   const sigset_t* wait_mask() const { return &wait_mask_; }
   /// \brief The stop signal received since construction, 0 while none.
   static int received();

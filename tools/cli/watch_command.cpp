@@ -1,5 +1,5 @@
 // `fieldtrack watch`: a WATCH subscriber of interfaces.md §2. It sends WATCH, answers the daemon's
-// CHALLENGE with the cookie, then shows the VERSION and every TRACK until SIGINT/SIGTERM or
+// CHALLENGE with the cookie, then shows the VERSION and every TRACK until SIGINT/SIGTERM/SIGHUP or
 // --seconds, renewing the lease (a third of it, at most every 10 s) and cancelling it with
 // `enable: false` on the way out. The UDP socket is connected to the daemon's address, so the
 // kernel drops datagrams from anyone else and reports an unreachable port. With --socket it first
@@ -460,7 +460,8 @@ void add_watch(program_options::CommandLine& line, VerbRunners& runners) {
   CLI::App& verb = line.add_verb(
       line.app(), "watch", "subscribe to the daemon's tracks and show them live",
       "Subscribes to fieldtrackd's TRACK stream (the WATCH handshake) and shows it live until\n"
-      "Ctrl-C, SIGTERM or --seconds; the subscription is cancelled on the way out.\n"
+      "Ctrl-C, SIGTERM, a hangup (its terminal closed) or --seconds; the subscription is cancelled\n"
+      "on the way out. Started under nohup, a hangup is ignored.\n"
       "\n"
       "On a terminal, one line per target is refreshed in place: status, position in the field\n"
       "frame (m), the encoder angles used (deg), encoder age (ms), rate over the last second and\n"
