@@ -32,6 +32,25 @@ install(FILES ${PROJECT_SOURCE_DIR}/README.md ${doc_pages} DESTINATION ${doc_dir
 file(GLOB doc_examples CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/examples/*.json)
 install(FILES ${doc_examples} 99-fieldtrack-turntable.rules fieldtrackd.json DESTINATION ${doc_dir}/examples)
 
+# Man pages, written in docs/man/ (roff): installed gzipped with -9n as Debian policy wants (no name
+# or time stamp in the header, so the package is reproducible), which cpack's DEB generator does not
+# do. They are compressed at build time, by the default target.
+find_program(FIELDTRACK_GZIP gzip REQUIRED)
+set(man_pages fieldtrackd.8 fieldtrack.1 fieldtrack-sim.1 fieldtrackd.json.5)
+set(compressed)
+foreach(page ${man_pages})
+  string(REGEX REPLACE ".*\\.([1-8])$" "\\1" section ${page})
+  set(source ${PROJECT_SOURCE_DIR}/docs/man/${page})
+  set(output ${CMAKE_CURRENT_BINARY_DIR}/man/${page}.gz)
+  add_custom_command(OUTPUT ${output} DEPENDS ${source}
+                     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/man
+                     COMMAND sh -c "\"$1\" -9n -c \"$2\" > \"$3\"" sh ${FIELDTRACK_GZIP} ${source} ${output}
+                     COMMENT "gzip -9n ${page}" VERBATIM)
+  install(FILES ${output} DESTINATION ${CMAKE_INSTALL_MANDIR}/man${section})
+  list(APPEND compressed ${output})
+endforeach()
+add_custom_target(fieldtrack_man_pages ALL DEPENDS ${compressed})
+
 # The Debian package. Library dependencies come from dpkg-shlibdeps (dpkg-dev, tools/setup.sh); the
 # rest are the tools the maintainer scripts call.
 set(CPACK_GENERATOR DEB)
