@@ -51,6 +51,10 @@ foreach(page ${man_pages})
 endforeach()
 add_custom_target(fieldtrack_man_pages ALL DEPENDS ${compressed})
 
+# Bash completion of the fieldtrack CLI's verbs and options, where bash-completion looks for it.
+install(FILES ${PROJECT_SOURCE_DIR}/tools/cli/fieldtrack.bash-completion
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME fieldtrack)
+
 # The Debian package. Library dependencies come from dpkg-shlibdeps (dpkg-dev, tools/setup.sh); the
 # rest are the tools the maintainer scripts call.
 set(CPACK_GENERATOR DEB)

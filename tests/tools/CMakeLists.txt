@@ -9,3 +9,7 @@ if(FIELDTRACK_BUILD_BENCH)
   add_dependencies(test_tools fieldtrack-load)
   target_compile_definitions(test_tools PRIVATE FIELDTRACK_LOAD_BINARY="$<TARGET_FILE:fieldtrack-load>")
 endif()
+# The man pages (docs/man) and the bash completion against each program's --help.
+add_test(NAME CliHelpMatchesManPagesAndCompletion
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_help_docs.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE_DIR:fieldtrack>)
