@@ -49,7 +49,15 @@ foreach(page ${man_pages})
   install(FILES ${output} DESTINATION ${CMAKE_INSTALL_MANDIR}/man${section})
   list(APPEND compressed ${output})
 endforeach()
-add_custom_target(fieldtrack_man_pages ALL DEPENDS ${compressed})
+# The Debian changelog, compressed the same way, and the copyright file (DEP-5), where Debian
+# policy puts them: /usr/share/doc/PACKAGE/{changelog.Debian.gz,copyright}.
+set(changelog ${CMAKE_CURRENT_BINARY_DIR}/changelog.Debian.gz)
+add_custom_command(OUTPUT ${changelog} DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/debian/changelog
+                   COMMAND sh -c "\"$1\" -9n -c \"$2\" > \"$3\"" sh ${FIELDTRACK_GZIP}
+                           ${CMAKE_CURRENT_SOURCE_DIR}/debian/changelog ${changelog}
+                   COMMENT "gzip -9n changelog.Debian" VERBATIM)
+install(FILES ${changelog} debian/copyright DESTINATION ${doc_dir})
+add_custom_target(fieldtrack_package_docs ALL DEPENDS ${compressed} ${changelog})
 
 # Bash completion of the fieldtrack CLI's verbs and options, where bash-completion looks for it.
 install(FILES ${PROJECT_SOURCE_DIR}/tools/cli/fieldtrack.bash-completion
