@@ -3,10 +3,13 @@
 #   tools/check-package.sh BUILD_DIR
 # 1. systemd-analyze security (exposure <= 2.0) of systemd/fieldtrackd.service;
 # 2. `cmake --install` into a DESTDIR: the layout, and a changed config kept on a second install;
-# 3. `cpack -G DEB`: the package's control data (dependencies, conffiles, scripts) and contents;
+# 3. `cpack -G DEB`: the package's control data (dependencies, conffiles, scripts) and contents,
+#    with the Debian basics: man pages and changelog gzipped -9n, the DEP-5 copyright file, the
+#    changelog's version the package's, the bash completion;
 # then, in a throwaway root (below):
-# 4. `dpkg -i`: files, the fieldtrack user, the unit enabled, `systemd-analyze verify`, a changed
-#    conffile kept on reinstall;
+# 4. `dpkg -i`: files, the man pages formatting without warnings, the completion loading, the
+#    fieldtrack user, the unit enabled, `systemd-analyze verify`, a changed conffile kept on
+#    reinstall;
 # 5. the daemon started with the installed unit's ExecStart line, as the unit would run it (user
 #    fieldtrack, group dialout, runtime and state directories, NOTIFY_SOCKET and WATCHDOG_USEC to a
 #    listener here), against the simulated turntable: READY=1 and WATCHDOG=1 arrive, an operator in
@@ -26,6 +29,13 @@ unit=fieldtrackd.service
 unit_installed=/usr/lib/systemd/system/$unit
 wants=/etc/systemd/system/multi-user.target.wants/$unit
 conffile=/etc/fieldtrack/fieldtrackd.json
+# The Debian basics: man pages, the completion, copyright and changelog (systemd/CMakeLists.txt).
+man_pages=(/usr/share/man/man8/fieldtrackd.8.gz /usr/share/man/man1/fieldtrack.1.gz
+  /usr/share/man/man1/fieldtrack-sim.1.gz /usr/share/man/man5/fieldtrackd.json.5.gz)
+completion=/usr/share/bash-completion/completions/fieldtrack
+copyright=/usr/share/doc/fieldtrack/copyright
+changelog=/usr/share/doc/fieldtrack/changelog.Debian.gz
+debian_basics=("${man_pages[@]}" "$completion" "$copyright" "$changelog")
 socket=/run/fieldtrack/control.sock
 # Debian's python3 (tools/setup.sh), also for the unprivileged users below, whatever PATH says.
 python3=/usr/bin/python3
@@ -37,6 +47,16 @@ fail() {
   exit 1
 }
 need_file() { [ -e "$1" ] || fail "$2: $1 is missing"; }
+# gzip -9n, as Debian policy wants: no file name or time stamp in the header (RFC 1952: FLG bit 3
+# FNAME clear, MTIME 0), maximum compression (XFL 2).
+need_gzip_9n() {
+  "$python3" - "$1" <<'EOF' || fail "$2: $1 is not compressed with gzip -9n"
+import sys
+head = open(sys.argv[1], "rb").read(10)
+sys.exit(0 if len(head) == 10 and head[:3] == b"\x1f\x8b\x08" and not head[3] & 0x08
+         and head[4:8] == b"\0\0\0\0" and head[8] == 2 else 1)
+EOF
+}
 need_absent() { if [ -e "$1" ] || [ -L "$1" ]; then fail "$2: $1 is still there"; fi; }
 
 pids=()
@@ -90,9 +110,22 @@ check_installed() {
   dpkg -i "$deb" </dev/null || fail "dpkg -i $deb"
   for f in /usr/bin/fieldtrackd /usr/bin/fieldtrack /usr/bin/fieldtrack-sim "$unit_installed" /usr/lib/sysusers.d/fieldtrack.conf "$conffile" \
     /usr/share/doc/fieldtrack/README.md /usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules \
-    /usr/share/doc/fieldtrack/examples/marks.json; do
+    /usr/share/doc/fieldtrack/examples/marks.json "${debian_basics[@]}"; do
     need_file "$f" "dpkg -i"
   done
+  for page in "${man_pages[@]}"; do
+    # What man(1) shows: groff's warnings (-ww) are problems in the page.
+    warnings=$(zcat "$page" | groff -man -ww -z 2>&1) || fail "dpkg -i: groff cannot format $page"
+    [ -z "$warnings" ] || fail "dpkg -i: $page: $warnings"
+  done
+  loaded=$(bash -c 'source "$1" && complete -p fieldtrack' bash "$completion") \
+    || fail "dpkg -i: sourcing $completion defines no completion for fieldtrack"
+  [ "$loaded" = "complete -F _fieldtrack fieldtrack" ] || fail "dpkg -i: $completion defines '$loaded'"
+  # shellcheck disable=SC2016 # expanded by the inner bash
+  offered=$(bash -c 'source "$1"; COMP_WORDS=(fieldtrack calib ""); COMP_CWORD=2; _fieldtrack; echo "${COMPREPLY[*]}"' \
+    bash "$completion")
+  [[ " $offered " == *" sight "* ]] || fail "dpkg -i: the completion of 'fieldtrack calib ' offers '$offered', no sight"
+  ok "man pages format without warnings; completion of 'fieldtrack calib ': $offered"
   getent passwd fieldtrack >/dev/null || fail "dpkg -i: no user fieldtrack (postinst's systemd-sysusers)"
   getent group fieldtrack >/dev/null || fail "dpkg -i: no group fieldtrack"
   [ "$(id -gn fieldtrack)" = fieldtrack ] || fail "dpkg -i: user fieldtrack's primary group is not fieldtrack"
@@ -278,13 +311,13 @@ EOF
   step "dpkg -r fieldtrack"
   dpkg -r fieldtrack </dev/null || fail "dpkg -r fieldtrack"
   for f in /usr/bin/fieldtrack /usr/bin/fieldtrack-sim /usr/bin/fieldtrackd "$unit_installed" \
-    /usr/lib/sysusers.d/fieldtrack.conf /usr/share/doc/fieldtrack; do
+    /usr/lib/sysusers.d/fieldtrack.conf /usr/share/doc/fieldtrack "${man_pages[@]}" "$completion"; do
     need_absent "$f" "dpkg -r"
   done
   need_file "$conffile" "dpkg -r (a removed package keeps its conffiles)"
   dpkg-query -W -f='${Status}' fieldtrack | grep -q 'config-files' || fail "dpkg -r: package not in state config-files"
   [ "$(readlink /etc/systemd/system/$unit || true)" = /dev/null ] || fail "dpkg -r: the removed unit is not masked"
-  ok "programs, unit and docs gone; conffile kept; unit masked"
+  ok "programs, unit, docs, man pages and completion gone; conffile kept; unit masked"
 
   step "dpkg -P fieldtrack"
   dpkg -P fieldtrack </dev/null || fail "dpkg -P fieldtrack"
@@ -315,7 +348,8 @@ check_build() {
   root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
   build=$(cd "$1" && pwd)
   local unit_src="$root/systemd/$unit"
-  for tool in systemd-analyze cpack dpkg dpkg-deb dpkg-shlibdeps "$python3" setpriv unshare chroot; do
+  for tool in systemd-analyze cpack dpkg dpkg-deb dpkg-shlibdeps dpkg-parsechangelog groff "$python3" setpriv unshare \
+    chroot; do
     command -v "$tool" >/dev/null || fail "$tool not found (tools/setup.sh installs what this needs)"
   done
   make_tmp
@@ -338,9 +372,11 @@ check_build() {
     || { cat "$tmp/install.log" >&2; fail "cmake --install"; }
   for f in usr/bin/fieldtrack usr/bin/fieldtrack-sim usr/lib/systemd/system/$unit usr/lib/sysusers.d/fieldtrack.conf \
     etc/fieldtrack/fieldtrackd.json usr/share/doc/fieldtrack/README.md usr/share/doc/fieldtrack/config.md \
-    usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules usr/share/doc/fieldtrack/examples/marks.json; do
+    usr/share/doc/fieldtrack/examples/99-fieldtrack-turntable.rules usr/share/doc/fieldtrack/examples/marks.json \
+    "${debian_basics[@]#/}"; do
     need_file "$dest/$f" "cmake --install"
   done
+  for f in "${man_pages[@]}" "$changelog"; do need_gzip_9n "$dest$f" "cmake --install"; done
   if [ -x "$build/bin/fieldtrackd" ]; then need_file "$dest/usr/bin/fieldtrackd" "cmake --install"; fi
   grep -qx 'ExecStart=/usr/bin/fieldtrackd --config /etc/fieldtrack/fieldtrackd.json' "$dest/usr/lib/systemd/system/$unit" \
     || fail "cmake --install: the installed unit's ExecStart is not /usr/bin/fieldtrackd --config $conffile"
@@ -375,7 +411,23 @@ check_build() {
   if ! grep -q ' \./usr/bin/fieldtrackd$' "$tmp/contents.txt"; then
     fail "the package has no /usr/bin/fieldtrackd (systemd/CMakeLists.txt install(TARGETS))"
   fi
-  ok "$deb"
+  # The Debian basics, as files of the package (mode 644), the compressed ones -9n.
+  for f in "${debian_basics[@]}"; do
+    grep -qE "^-rw-r--r-- .* \.$f\$" "$tmp/contents.txt" || fail "the package has no file .$f of mode 644"
+  done
+  mkdir "$tmp/deb"
+  dpkg-deb --extract "$deb" "$tmp/deb" || fail "dpkg-deb --extract $deb"
+  for f in "${man_pages[@]}" "$changelog"; do need_gzip_9n "$tmp/deb$f" "the package"; done
+  head -n 1 "$tmp/deb$copyright" | grep -qx 'Format: https://www.debian.org/doc/packaging-manuals/copyright-format/1.0/' \
+    || fail "$copyright is not in the DEP-5 format (its first line is not the Format: URL)"
+  grep -qx 'Files: \*' "$tmp/deb$copyright" || fail "$copyright has no 'Files: *' paragraph"
+  zcat "$tmp/deb$changelog" >"$tmp/changelog"
+  changelog_version=$(dpkg-parsechangelog -l "$tmp/changelog" -S Version) \
+    || fail "dpkg-parsechangelog cannot read $changelog"
+  package_version=$(sed -n 's/^ Version: //p' "$tmp/info.txt")
+  [ "$changelog_version" = "$package_version" ] \
+    || fail "$changelog's newest entry is version $changelog_version, the package is $package_version"
+  ok "$deb (man pages, completion, copyright, changelog $changelog_version)"
 
 
   step "steps 4-6 in a throwaway root (overlay of / in a private mount namespace)"

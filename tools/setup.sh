@@ -15,7 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format clang-tidy
   systemd tmux
-  dpkg-dev file python3   # tools/check-package.sh: cpack DEB (dpkg-shlibdeps, file), its test helpers
+  dpkg-dev file python3 groff-base   # tools/check-package.sh: cpack DEB (dpkg-shlibdeps, file), its helpers, man pages
 )
 # The fuzz build (tools/fuzz.sh) compiles with clang and links libFuzzer and the sanitizer runtimes.
 if [[ " $* " == *" -DFIELDTRACK_FUZZ=ON "* ]]; then
