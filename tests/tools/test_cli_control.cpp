@@ -12,7 +12,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -166,10 +165,18 @@ TEST_F(CliControl, StatusFollowPrintsOnePlainLineASecondOffATerminal) {
   const auto r = run_cli(fake_, {"status", "--follow", "--seconds", "0.5"});
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  static const std::regex kLine(
-      R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z  azimuth -98\.0335°, elevation -3\.3847°; device connected, )"
-      R"(999\.8 Hz, last sample 0\.7 ms ago; clock ±0\.004 ms, drift -12\.3 ppm\n)");
-  EXPECT_TRUE(std::regex_match(r.out, kLine)) << r.out;
+  // A UTC time to the millisecond, then the figures. (Checked by hand: std::regex trips GCC 12's
+  // -Wmaybe-uninitialized in the sanitizer build.)
+  const std::string tail =
+      "  azimuth -98.0335°, elevation -3.3847°; device connected, 999.8 Hz, last sample 0.7 ms ago; clock "
+      "±0.004 ms, drift -12.3 ppm\n";
+  const std::string shape = "dddd-dd-ddTdd:dd:dd.dddZ";
+  ASSERT_EQ(r.out.size(), shape.size() + tail.size()) << r.out;
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    const char c = r.out[i];
+    EXPECT_TRUE(shape[i] == 'd' ? c >= '0' && c <= '9' : c == shape[i]) << "at " << i << ": " << r.out;
+  }
+  EXPECT_EQ(r.out.substr(shape.size()), tail);
   EXPECT_EQ(fake_.commands(), std::vector<std::string>{"status"});
   EXPECT_EQ(r.out.find('\x1b'), std::string::npos) << "no cursor control off a terminal";
 
