@@ -281,6 +281,18 @@ TEST(TrackCovariance, EncoderNoiseTimeAndCountEnterThroughTheAngles) {
   EXPECT_NEAR(t(0, 0) + t(1, 1) + t(2, 2), along_m * along_m, along_m * along_m * 1e-6);
 }
 
+TEST(TrackCovariance, APoseBeyondAnyRangeStillGivesATrackWithoutOne) {
+  LivePath live({});
+  live.set_calibration(calibration("cal-1", 0.0));
+  live.on_sample({at_ns(0), {0.0, 0.0}});
+  live.on_sample({at_ns(1'000'000), {0.0, 0.0}});
+  const TrackMessage far = live.convert(pose_on_axis(500'000, 1e300));  // r² overflows
+  EXPECT_FALSE(far.position_cov_m2.has_value());
+  EXPECT_FALSE(far.position_sigma_m.has_value());
+  EXPECT_TRUE(encode_track(far)) << "published, not dropped";
+  EXPECT_TRUE(live.convert(pose_on_axis(500'000, 1e3)).position_cov_m2.has_value());
+}
+
 TEST(TrackCovariance, NoEncoderNoCovarianceAndALevelSolutionHasNoTiltTerms) {
   LivePath live({});
   EXPECT_FALSE(live.convert(pose_on_axis(0, 10)).position_cov_m2.has_value());

@@ -221,9 +221,15 @@ TrackMessage LivePath::convert(const PoseMessage& pose) {
     const Eigen::Matrix3d c = transforms::position_covariance(
         transforms::point_jacobians(chain_, lookup.angles, p_C), station_covariance_,
         transforms::angle_covariance(errors_, judged, rate, time_sigma), camera);
-    track.position_cov_m2 = transforms::pack(c);
-    track.position_sigma_m =
-        std::array<double, 3>{std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), std::sqrt(c(2, 2))};
+    // A POSE far beyond any range (finite, but its square is not) has no covariance a double can
+    // hold: the TRACK goes out without one rather than not at all.
+    if (c.allFinite()) {
+      track.position_cov_m2 = transforms::pack(c);
+      // Each diagonal is a sum of squares; max() only keeps rounding from taking it below zero.
+      track.position_sigma_m =
+          std::array<double, 3>{std::sqrt(std::max(c(0, 0), 0.0)), std::sqrt(std::max(c(1, 1), 0.0)),
+                                std::sqrt(std::max(c(2, 2), 0.0))};
+    }
   }
   ++counters_.tracks;
   ++counters_.tracks_by_status[static_cast<std::size_t>(track.status)];
