@@ -48,7 +48,7 @@ TEST_F(FieldtrackdTest, StatusAnglesFollowTheConfiguredSignAndZeroOffset) {
   start_daemon({{"device",
                  {{"azimuth", {{"sign", -1}, {"zero_offset_deg", 10.0}}},
                   {"elevation", {{"sign", 1}, {"zero_offset_deg", 0.5}}}}}});
-  const Mark& mark = marks()[1];
+  const Mark mark = marks()[1];  // a copy: marks() returns a new vector
   sim_->point_at(mark.position_G);
   const transforms::AzEl reading = transforms::observe(true_station(), mark.position_G);
   const double azimuth = wrapped_deg(-(rad_to_deg(reading.azimuth_rad) - 10.0));
