@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <optional>
 #include <span>
 
@@ -40,6 +41,7 @@ class PolledSession : public ParsedSession<Parser> {
   void restart(SteadyTime now) {
     this->parser_.reset();
     pairing_.reset();
+    unanswered_.clear();
     in_flight_.reset();
     next_poll_ = now;
   }
@@ -59,6 +61,7 @@ class PolledSession : public ParsedSession<Parser> {
   std::optional<Query> expired(SteadyTime now) {
     if (!in_flight_ || now < deadline_) return std::nullopt;
     ++this->host_.counters().timeouts;
+    unanswered_.push_back(query_end_);  // its reply may still come, late
     ask_again();
     return answered();
   }
@@ -76,6 +79,7 @@ class PolledSession : public ParsedSession<Parser> {
   /// \brief A well-formed frame that answers nothing in flight: counted and dropped.
   void unsolicited() {
     ++this->host_.counters().unsolicited;
+    if (!unanswered_.empty()) unanswered_.pop_front();  // most likely one of the late replies
     this->discard();
   }
 
@@ -98,7 +102,15 @@ class PolledSession : public ParsedSession<Parser> {
   /// interval in which the encoders can have latched (see the top of this file).
   void reading(Axis axis, double deg, SteadyTime rx, std::uint64_t end_offset, std::size_t length) {
     const SteadyTime end = this->frame_end(rx, end_offset);
-    const SteadyTime lo = query_end_;
+    // Replies carry no tag. While a timed-out query's reply may still come (a stall releases it
+    // late), this reply may be that one and not the answer to the query in flight: it is bracketed
+    // from the oldest such query, so a late reply widens its bracket instead of narrowing it.
+    while (!unanswered_.empty() && end - unanswered_.front() > kLateReplyWindow) unanswered_.pop_front();
+    SteadyTime lo = query_end_;
+    if (!unanswered_.empty()) {
+      lo = std::min(lo, unanswered_.front());
+      unanswered_.pop_front();
+    }
     // A reply quicker than fixed_latency allows (set too high) leaves lo as the one bound.
     const SteadyTime hi = std::max(this->timing_.latched(end, length), lo);
     const auto half = (hi - lo) / 2;
@@ -112,7 +124,11 @@ class PolledSession : public ParsedSession<Parser> {
   }
 
  private:
+  /// A timed-out query's reply is expected no later than this; after it, it counts as lost.
+  static constexpr std::chrono::seconds kLateReplyWindow{3};
+
   PolledPairing pairing_;
+  std::deque<SteadyTime> unanswered_;  // when each timed-out query left whose reply has not come
   std::optional<Query> in_flight_;
   SteadyTime query_end_{};  // when the last byte of the query last sent left, at the earliest
   SteadyTime deadline_{};

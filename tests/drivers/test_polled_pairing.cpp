@@ -71,13 +71,9 @@ TEST(PolledPairing, ACorruptedReplyIsAskedAgainAtOnceNotAtTheTimeout) {
 // A stalled line during a slew: replies held back are read after their query's deadline and are
 // no readings; every sample delivered lies within its own stated uncertainty of the truth.
 TEST(PolledPairing, AStalledLineNeverGivesASampleOffByMoreThanItSays) {
-  // A known defect, open in issue 10: about one run in ten, the burst a stall releases holds the late
-  // reply to a query that timed out, it arrives after the same axis was asked again, and it is taken
-  // as that query's answer: a reading 150 ms old with a bracket of 0.1 ms, 3° off at 20 °/s. Pelco-D
-  // replies carry no tag; the fix is to match replies to queries first in, first out (a late reply
-  // then widens its bracket instead of narrowing it). Until then this test would fail at random,
-  // so it says why it does not run.
-  GTEST_SKIP() << "known defect (issue 10): a late reply released by a stall can pass for the next query's";
+  // About one run in ten, before replies were bracketed from the oldest unanswered query, the burst
+  // a stall releases held the late reply to a timed-out query, it arrived after the same axis was
+  // asked again, and it passed for that query's answer: 150 ms old with a 0.1 ms bracket.
   SimulatorConfig sc = pelco_sim(115200);
   sc.initial = {0.0, 8.0 * kDeg};
   Simulator sim(sc);
