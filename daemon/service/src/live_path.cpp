@@ -12,14 +12,18 @@ namespace fieldtrack::daemon {
 
 namespace {
 
+// nullopt when lo <= value <= hi (so never for NaN), else `<key>: expected lo..hi, got value`.
+std::optional<std::string> check_range(const std::string& key, double value, double lo, double hi) {
+  if (value >= lo && value <= hi) return std::nullopt;
+  std::ostringstream s;
+  s << key << ": expected " << lo << ".." << hi << ", got " << value;
+  return s.str();
+}
+
 // A duration the config gives in (possibly fractional) milliseconds.
 std::optional<std::string> check_ms(const char* key, std::chrono::nanoseconds value, double lo_ms,
                                     double hi_ms) {
-  const double ms = static_cast<double>(value.count()) / 1e6;
-  if (ms >= lo_ms && ms <= hi_ms) return std::nullopt;
-  std::ostringstream s;
-  s << key << ": expected " << lo_ms << ".." << hi_ms << ", got " << ms;
-  return s.str();
+  return check_range(key, static_cast<double>(value.count()) / 1e6, lo_ms, hi_ms);
 }
 
 TrackStatus status_of(transforms::HistoryStatus history, bool calibrated, bool time_uncertain) {
@@ -70,14 +74,6 @@ transforms::RigidTransform pose_in_camera(const PoseMessage& pose) {
   return transforms::RigidTransform::from_quaternion(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), p_C);
 }
 
-// A figure of the error model: finite and within [0, hi], else `<key>: expected 0..hi, got value`.
-std::optional<std::string> check_figure(const char* key, double value, double hi) {
-  if (value >= 0.0 && value <= hi) return std::nullopt;
-  std::ostringstream s;
-  s << key << ": expected 0.." << hi << ", got " << value;
-  return s.str();
-}
-
 }  // namespace
 
 transforms::TrackErrorModel default_track_errors() {
@@ -89,31 +85,23 @@ transforms::TrackErrorModel default_track_errors() {
 }
 
 std::optional<std::string> LivePathConfig::validate() const {
-  if (auto e = check_figure("live.max_angular_acceleration_deg_s2",
-                            transforms::rad_to_deg(errors.max_acceleration_rad_s2), 100'000.0))
+  if (auto e = check_range("live.max_angular_acceleration_deg_s2",
+                           transforms::rad_to_deg(errors.max_acceleration_rad_s2), 0, 100'000))
     return e;
-  if (auto e = check_figure("camera.lateral_sigma_urad", errors.pose_lateral_sigma_rad * 1e6, 100'000.0))
+  if (auto e = check_range("camera.lateral_sigma_urad", errors.pose_lateral_sigma_rad * 1e6, 0, 100'000))
     return e;
-  if (auto e = check_figure("camera.depth_sigma_percent", errors.pose_depth_sigma_fraction * 100.0, 100.0))
+  if (auto e = check_range("camera.depth_sigma_percent", errors.pose_depth_sigma_fraction * 100.0, 0, 100))
     return e;
   if (auto e = check_ms("live.max_extrapolation_ms", limits.max_extrapolation, 0, 1000)) return e;
   if (auto e = check_ms("live.max_gap_ms", limits.max_gap, 1, 60'000)) return e;
   if (auto e = check_ms("live.max_time_uncertainty_ms", max_time_uncertainty, 0, 1000)) return e;
   if (auto e = check_ms("live.max_wait_ms", max_wait, 0, 1000)) return e;
-  if (!(max_time_error_deg >= 0.0 && max_time_error_deg <= 90.0)) {
-    std::ostringstream s;
-    s << "live.max_time_error_deg: expected 0..90, got " << max_time_error_deg;
-    return s.str();
-  }
+  if (auto e = check_range("live.max_time_error_deg", max_time_error_deg, 0, 90)) return e;
   if (history_capacity < 16 || history_capacity > (std::size_t{1} << 22))
     return "live.history_samples: expected 16..4194304, got " + std::to_string(history_capacity);
   for (int i = 0; i < 3; ++i) {
-    const double x = T_E_C.translation_m()(i);
-    if (!(x >= -10.0 && x <= 10.0)) {
-      std::ostringstream s;
-      s << "camera.lever_arm_m[" << i << "]: expected -10..10, got " << x;
-      return s.str();
-    }
+    const std::string key = "camera.lever_arm_m[" + std::to_string(i) + "]";
+    if (auto e = check_range(key, T_E_C.translation_m()(i), -10, 10)) return e;
   }
   return std::nullopt;
 }
