@@ -25,7 +25,9 @@ TEST_F(FieldtrackdTest, TellsSystemdReadyPingsTheWatchdogAndStopsCleanly) {
   control_.reset();
   daemon_->signal(SIGTERM);
   EXPECT_TRUE(daemon_->wait_for_notification("STOPPING=1", 10s)) << daemon_->log();
-  EXPECT_EQ(daemon_->terminate(), 0);
+  // The SIGTERM above is the one a unit gets; a second could find the handler gone mid-exit (an ASan
+  // run ended with 143 that way).
+  EXPECT_EQ(daemon_->wait_exit(), 0);
   daemon_.reset();
 }
 

@@ -235,6 +235,11 @@ void DaemonProcess::signal(int signal) const {
 int DaemonProcess::terminate(std::chrono::milliseconds grace) {
   if (pid_ <= 0) return -1;
   signal(SIGTERM);
+  return wait_exit(grace);
+}
+
+int DaemonProcess::wait_exit(std::chrono::milliseconds grace) {
+  if (pid_ <= 0) return -1;
   const auto deadline = std::chrono::steady_clock::now() + grace;
   while (std::chrono::steady_clock::now() < deadline) {
     if (const auto status = reap(false)) return *status;

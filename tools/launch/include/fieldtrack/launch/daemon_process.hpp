@@ -54,6 +54,10 @@ class DaemonProcess {
   /// \brief SIGTERM, then SIGKILL after \p grace; the exit status (128 + signal when one ended it),
   /// also when it had exited before; -1 if it never started.
   int terminate(std::chrono::milliseconds grace = std::chrono::seconds(10));
+  /// \brief For a child already told to stop: waits up to \p grace for it to exit, then SIGKILL; the
+  /// exit status as terminate(). Sends no second SIGTERM, which could reach a daemon whose handler is
+  /// already gone and end it by the signal instead of its own exit.
+  int wait_exit(std::chrono::milliseconds grace = std::chrono::seconds(10));
   /// \brief SIGKILL and reap; the exit status as terminate().
   int kill();
 
